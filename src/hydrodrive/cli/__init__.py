@@ -1,0 +1,57 @@
+"""The ``hydrodrive`` command line (typer). Thin: parsing and printing only.
+
+Every sub-module imports only typer at module level and its heavy dependencies
+(numba, scipy, pandas, matplotlib) inside the command functions, so that
+``hydrodrive --help`` and the fast commands start quickly.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from hydrodrive import __version__
+
+app = typer.Typer(
+    name="hydrodrive",
+    help="Simulate servovalve-controlled asymmetric hydraulic cylinder drives.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"hydrodrive {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """hydrodrive: the exact X factor, generalised and fundamental drive models, compiled."""
+
+
+def _register() -> None:
+    # One line per command module; each module adds its commands to `app`.
+    from hydrodrive.cli import xfactor as _xfactor  # noqa: F401  (issue 2)
+    from hydrodrive.cli import bench as _bench  # noqa: F401  (issues 2, 3)
+
+
+_register()
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the console script: bad input -> message on stderr, exit code 2."""
+    from hydrodrive.errors import ParameterError
+
+    try:
+        app(args=argv, standalone_mode=True)
+    except ParameterError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        sys.exit(2)

@@ -1,0 +1,20 @@
+"""Exceptions shared by every layer of hydrodrive."""
+
+from __future__ import annotations
+
+
+class ParameterError(ValueError):
+    """An input value is out of its allowed range.
+
+    The message always names the field, the value given and what is allowed, e.g.
+    ``cylinder.a1 = -1.0 m^2: must be > 0``. It is a ``ValueError`` so that plain
+    ``except ValueError`` works; the CLI turns it into exit code 2 without a traceback.
+    """
+
+    def __init__(self, field: str, value: object, allowed: str, unit: str = "") -> None:
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        self.unit = unit
+        shown = f"{value!r}" + (f" {unit}" if unit else "")
+        super().__init__(f"{field} = {shown}: {allowed}")

@@ -18,3 +18,11 @@ class ParameterError(ValueError):
         self.unit = unit
         shown = f"{value!r}" + (f" {unit}" if unit else "")
         super().__init__(f"{field} = {shown}: {allowed}")
+
+
+class SimulationError(RuntimeError):
+    """A simulation could not be completed (step limit, wall-time limit, solver failure).
+
+    The message says what limit was hit, at which simulated time, and how to change it.
+    The CLI turns it into exit code 2 without a traceback.
+    """

@@ -48,10 +48,10 @@ _register()
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the console script: bad input -> message on stderr, exit code 2."""
-    from hydrodrive.errors import ParameterError
+    from hydrodrive.errors import ParameterError, SimulationError
 
     try:
         app(args=argv, standalone_mode=True)
-    except ParameterError as exc:
+    except (ParameterError, SimulationError) as exc:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)

@@ -1,0 +1,713 @@
+"""Typed, immutable, validated parameters of a valve-controlled asymmetric cylinder drive.
+
+One frozen dataclass per component — :class:`Valve`, :class:`Ports`, :class:`Fluid`,
+:class:`Cylinder`, :class:`Load`, :class:`Supply` — composed into :class:`Drive`. Every value is
+SI (m, m², m³, Pa, s, kg, N, V); pressures are gauge (relative to atmosphere). ``Drive()`` is the
+default rig (the "moog76-102" preset, see :mod:`hydrodrive.presets` for the source of every
+number).
+
+Every invalid value raises :class:`hydrodrive.errors.ParameterError` naming the field by its
+path (``"cylinder.a1"``), the value, what is allowed and the unit. Field names, units and
+defaults are the contract of ``docs/architecture.md``; :data:`UNITS` and :data:`DESCRIPTIONS`
+(``"component.field"`` → unit string / one-line meaning) are built from the field definitions
+below and are the one source of units for the scenario layer and for file attributes. The unit
+``"-"`` means dimensionless (pint: ``"dimensionless"``).
+
+Examples
+--------
+>>> from hydrodrive.params import Drive, Supply
+>>> d = Drive()
+>>> round(d.gamma, 4)
+1.9707
+>>> d.replace(**{"supply.ps": 100e5}).supply.ps
+10000000.0
+>>> d.replace(supply=Supply(ps=50e5)).supply.ps
+5000000.0
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import numbers
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from hydrodrive.errors import ParameterError
+
+__all__ = [
+    "DESCRIPTIONS",
+    "UNITS",
+    "Cylinder",
+    "Drive",
+    "Fluid",
+    "Load",
+    "Ports",
+    "Supply",
+    "Valve",
+]
+
+#: Absolute vacuum in gauge pressure [Pa] (one standard atmosphere below zero).
+P_VACUUM = -101325.0
+
+
+def _f(default: Any, unit: str, doc: str) -> Any:
+    """A dataclass field carrying its unit and description as metadata."""
+    return field(default=default, metadata={"unit": unit, "doc": doc})
+
+
+# --------------------------------------------------------------------------------- checks
+def _real(path: str, value: object, unit: str) -> float:
+    """`value` as a finite float; bools, non-numbers and NaN/inf raise ParameterError."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(path, value, "must be a real number (not a bool or a string)", unit)
+    x = float(value)
+    if not math.isfinite(x):
+        raise ParameterError(path, value, "must be finite", unit)
+    return x
+
+
+def _num(
+    path: str,
+    value: object,
+    unit: str,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+) -> float:
+    """Check a finite float against optional bounds and return it as ``float``."""
+    x = _real(path, value, unit)
+    if gt is not None and not x > gt:
+        raise ParameterError(path, value, f"must be > {gt:g}", unit)
+    if ge is not None and not x >= ge:
+        raise ParameterError(path, value, f"must be >= {ge:g}", unit)
+    if lt is not None and not x < lt:
+        raise ParameterError(path, value, f"must be < {lt:g}", unit)
+    if le is not None and not x <= le:
+        raise ParameterError(path, value, f"must be <= {le:g}", unit)
+    return x
+
+
+def _is_signal(obj: object) -> bool:
+    """Duck-typed check for a :mod:`hydrodrive.commands` signal."""
+    return callable(getattr(obj, "pack", None)) and callable(getattr(obj, "breakpoints", None))
+
+
+def _did_you_mean(name: str, allowed: list[str]) -> str:
+    close = difflib.get_close_matches(name, allowed, n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return "unknown field; allowed: " + ", ".join(allowed) + hint
+
+
+class _Component:
+    """Shared behaviour of the component dataclasses (validation helpers, replace, dicts)."""
+
+    __slots__ = ()
+    _name: ClassVar[str] = ""
+
+    def _set(self, name: str, value: object) -> None:
+        object.__setattr__(self, name, value)
+
+    def _check(self, name: str, why: str = "", **bounds: float) -> None:
+        """Validate field `name` against bounds and store it normalised to ``float``.
+
+        `why` replaces the generic message when a bound is violated (to name the other field
+        a bound comes from).
+        """
+        unit = _unit_of(type(self), name)
+        path = f"{self._name}.{name}"
+        try:
+            value = _num(path, getattr(self, name), unit, **bounds)
+        except ParameterError as exc:
+            if why and exc.allowed.startswith("must be ") and "number" not in exc.allowed \
+                    and "finite" not in exc.allowed:
+                raise ParameterError(path, exc.value, why, unit) from None
+            raise
+        self._set(name, value)
+
+    @classmethod
+    def field_names(cls) -> list[str]:
+        """Names of the fields, in declaration order."""
+        return [f.name for f in dataclasses.fields(cls)]  # type: ignore[arg-type]
+
+    @classmethod
+    def _check_keys(cls, changes: Mapping[str, Any]) -> None:
+        """Raise ParameterError for a key of `changes` that is not a field of `cls`."""
+        allowed = cls.field_names()
+        for key, value in changes.items():
+            if key not in allowed:
+                raise ParameterError(
+                    f"{cls._name}.{key}", value, _did_you_mean(str(key), allowed)
+                )
+
+    def replace(self, **changes: Any):
+        """Return a validated copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            ``field=value`` pairs, in the field's SI unit (see :data:`UNITS`).
+
+        Returns
+        -------
+        same type as self
+            A new, validated object.
+
+        Raises
+        ------
+        ParameterError
+            For an unknown field name (listing the allowed names) or an invalid value.
+        """
+        self._check_keys(changes)
+        return dataclasses.replace(self, **changes)  # type: ignore[type-var]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain, JSON-serialisable dict of the fields in SI units."""
+        out: dict[str, Any] = {}
+        for name in self.field_names():
+            value = getattr(self, name)
+            if isinstance(value, tuple):
+                value = [float(v) for v in value]
+            elif _is_signal(value):
+                value = repr(value)
+            out[name] = value
+        return out
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]):
+        """Build from a dict of fields (SI); missing fields take defaults, unknown ones raise.
+
+        Parameters
+        ----------
+        d : Mapping[str, Any]
+            Field name → value in SI units (as written by :meth:`to_dict`).
+
+        Returns
+        -------
+        same type as cls
+        """
+        if not isinstance(d, Mapping):
+            raise ParameterError(cls._name, d, "must be a mapping of field names to values")
+        cls._check_keys(d)
+        return cls(**dict(d))
+
+
+def _unit_of(cls: type, name: str) -> str:
+    return {f.name: f.metadata["unit"] for f in dataclasses.fields(cls)}[name]
+
+
+# ------------------------------------------------------------------------------ components
+@dataclass(frozen=True, slots=True)
+class Valve(_Component):
+    """Servovalve: amplifier, torque motor and spool dynamics (paper eqs 2–5).
+
+    Parameters
+    ----------
+    ka : float
+        Amplifier gain [A/V] (eq 4).
+    ks : float
+        Spool gain [m/A] (eq 3).
+    tau : float
+        First-order time constant [s] (eqs 3, 5); > 0.
+    stroke : float
+        Spool travel limit ± [m]; the commanded spool position is clipped to it; > 0.
+    order : int
+        Spool dynamics order [-]: 1 (eq 5) or 2 (second-order form of eq 2).
+    wn : float
+        Natural frequency for ``order=2`` [rad/s]; > 0.
+    zeta : float
+        Damping ratio for ``order=2`` [-]; > 0.
+    """
+
+    _name: ClassVar[str] = "valve"
+
+    ka: float = _f(4e-3, "A/V", "amplifier gain (eq 4)")
+    ks: float = _f(6.35e-3, "m/A", "spool gain (eq 3)")
+    tau: float = _f(5e-3, "s", "first-order time constant (eq 3, 5)")
+    stroke: float = _f(2.54e-4, "m", "spool travel limit +/- (commanded position is clipped)")
+    order: int = _f(1, "-", "spool dynamics order: 1 (eq 5) or 2 (eq 2 form)")
+    wn: float = _f(2 * math.pi * 100, "rad/s", "natural frequency of the spool, order 2")
+    zeta: float = _f(0.7, "-", "damping ratio of the spool, order 2")
+
+    def __post_init__(self) -> None:
+        self._check("ka", gt=0.0)
+        self._check("ks", gt=0.0)
+        self._check("tau", gt=0.0)
+        self._check("stroke", gt=0.0)
+        order = self.order
+        if (
+            isinstance(order, bool)
+            or not isinstance(order, numbers.Real)
+            or not math.isfinite(float(order))
+            or float(order) not in (1.0, 2.0)
+        ):
+            raise ParameterError("valve.order", order, "must be 1 or 2", "-")
+        self._set("order", int(order))
+        self._check("wn", gt=0.0)
+        self._check("zeta", gt=0.0)
+
+    @property
+    def gain(self) -> float:
+        """Static spool gain ka·ks [m/V]: spool displacement per volt of command."""
+        return self.ka * self.ks
+
+    @classmethod
+    def from_rated(
+        cls, rated_current: float, stroke: float, rated_voltage: float = 10.0, **kw: Any
+    ) -> Valve:
+        """Valve whose rated voltage gives the rated current and full spool stroke.
+
+        Parameters
+        ----------
+        rated_current : float
+            Coil current at full spool stroke [A]; > 0.
+        stroke : float
+            Spool stroke at rated current, also the travel limit [m]; > 0.
+        rated_voltage : float, optional
+            Command voltage that gives the rated current [V]; > 0. Default 10 V.
+        **kw
+            Other :class:`Valve` fields (``tau``, ``order``, ``wn``, ``zeta``).
+
+        Returns
+        -------
+        Valve
+            With ``ka = rated_current / rated_voltage`` [A/V] and
+            ``ks = stroke / rated_current`` [m/A].
+
+        Examples
+        --------
+        >>> v = Valve.from_rated(40e-3, 2.54e-4)
+        >>> round(v.ka, 6), round(v.ks, 7)
+        (0.004, 0.00635)
+        """
+        i = _num("valve.rated_current", rated_current, "A", gt=0.0)
+        s = _num("valve.stroke", stroke, "m", gt=0.0)
+        u = _num("valve.rated_voltage", rated_voltage, "V", gt=0.0)
+        for key in ("ka", "ks", "stroke"):
+            if key in kw:
+                raise ParameterError(
+                    f"valve.{key}", kw[key], "is derived by from_rated; do not pass it"
+                )
+        cls._check_keys(kw)
+        return cls(ka=i / u, ks=s / i, stroke=s, **kw)
+
+
+@dataclass(frozen=True, slots=True)
+class Ports(_Component):
+    """Valve port geometry: area gradient and laps of the four metering edges.
+
+    Parameters
+    ----------
+    w : float
+        Port area gradient [m] (πD for a full annular port); > 0.
+    underlap : float
+        Symmetric lap of all four edges [m]: > 0 underlap, 0 zero lap, < 0 overlap.
+    laps : tuple of 4 float or None
+        Optional per-edge laps (P→A, B→T, A→T, P→B) [m]; when given it overrides `underlap`.
+    radial_clearance : float
+        Spool/sleeve radial clearance [m]; gives a leakage floor so no port is ever shut; ≥ 0.
+    """
+
+    _name: ClassVar[str] = "ports"
+
+    w: float = _f(11.35e-3, "m", "area gradient (pi*D for a full annular port)")
+    underlap: float = _f(4.5e-6, "m", "symmetric lap: >0 underlap, 0 zero lap, <0 overlap")
+    laps: tuple[float, float, float, float] | None = _f(
+        None, "m", "optional per-edge laps (P->A, B->T, A->T, P->B), override underlap"
+    )
+    radial_clearance: float = _f(
+        0.0, "m", "spool/sleeve clearance; leakage floor so no port is ever shut"
+    )
+
+    def __post_init__(self) -> None:
+        self._check("w", gt=0.0)
+        self._check("underlap")
+        if self.laps is not None:
+            laps = self.laps
+            if isinstance(laps, str | bytes | Mapping) or not hasattr(laps, "__len__"):
+                raise ParameterError("ports.laps", laps, "must be None or 4 finite floats", "m")
+            if len(laps) != 4:
+                raise ParameterError(
+                    "ports.laps", laps, "must be None or 4 finite floats (P->A, B->T, A->T, P->B)",
+                    "m",
+                )
+            clean = tuple(_real(f"ports.laps[{i}]", v, "m") for i, v in enumerate(laps))
+            self._set("laps", clean)
+        self._check("radial_clearance", ge=0.0)
+
+    @property
+    def edge_laps(self) -> tuple[float, float, float, float]:
+        """Laps of the edges (P→A, B→T, A→T, P→B) [m]: `laps`, or 4 × `underlap`."""
+        if self.laps is not None:
+            return self.laps
+        u = self.underlap
+        return (u, u, u, u)
+
+    @property
+    def symmetric(self) -> bool:
+        """True when all four edges have the same lap (symmetric porting) [-]."""
+        return len(set(self.edge_laps)) == 1
+
+
+
+@dataclass(frozen=True, slots=True)
+class Fluid(_Component):
+    """Hydraulic oil and orifice-law parameters.
+
+    Parameters
+    ----------
+    rho : float
+        Density [kg/m^3]; > 0.
+    nu : float
+        Kinematic viscosity [m^2/s]; > 0.
+    cd : float
+        Discharge coefficient [-]; 0 < cd ≤ 1.
+    bulk : float
+        Effective bulk modulus of the oil, hoses included [Pa]; > 0.
+    air_fraction : float
+        Entrained air volume fraction at atmospheric pressure [-]; 0 ≤ air_fraction < 1.
+    p_cav : float
+        Cavitation pressure, gauge [Pa]; pressures stay above it, smoothly. Must be above
+        absolute vacuum (-101325 Pa gauge) and below the tank pressure (checked in Drive).
+    p_transition : float
+        Laminar–turbulent transition pressure of the orifice blend [Pa]; > 0.
+    """
+
+    _name: ClassVar[str] = "fluid"
+
+    rho: float = _f(870.0, "kg/m^3", "density")
+    nu: float = _f(32e-6, "m^2/s", "kinematic viscosity")
+    cd: float = _f(0.61, "-", "discharge coefficient")
+    bulk: float = _f(1.0e9, "Pa", "bulk modulus of the oil (effective, with hoses)")
+    air_fraction: float = _f(0.0, "-", "entrained air volume fraction at atmospheric pressure")
+    p_cav: float = _f(-0.95e5, "Pa", "cavitation pressure (gauge); pressures stay above it")
+    p_transition: float = _f(1e4, "Pa", "laminar-turbulent transition pressure of the orifice")
+
+    def __post_init__(self) -> None:
+        self._check("rho", gt=0.0)
+        self._check("nu", gt=0.0)
+        self._check("cd", gt=0.0, le=1.0)
+        self._check("bulk", gt=0.0)
+        self._check("air_fraction", ge=0.0, lt=1.0)
+        self._check("p_cav", gt=P_VACUUM)
+        self._check("p_transition", gt=0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class Cylinder(_Component):
+    """Single-rod (asymmetric) cylinder: areas, stroke, dead volumes, leakage, end stops.
+
+    Parameters
+    ----------
+    a1 : float
+        Piston-side area [m^2]; > 0.
+    a2 : float
+        Rod-side (annulus) area [m^2]; > 0. γ = a1/a2.
+    stroke : float
+        Piston travel [m]; x = 0 at the cap end, x = stroke fully extended; > 0.
+    v01 : float
+        Dead volume of the piston-side chamber (hoses, ports) [m^3]; ≥ 0.
+    v02 : float
+        Dead volume of the rod-side chamber [m^3]; ≥ 0.
+    leakage : float
+        Cross-piston laminar leakage coefficient [m^3/(s*Pa)]; ≥ 0.
+    endstop_stiffness : float
+        Penalty stiffness of the end stops [N/m]; ≥ 0.
+    endstop_damping : float
+        End-stop damping, acting only in contact [N*s/m]; ≥ 0.
+    """
+
+    _name: ClassVar[str] = "cylinder"
+
+    a1: float = _f(11.43e-4, "m^2", "piston-side area")
+    a2: float = _f(5.80e-4, "m^2", "rod-side (annulus) area")
+    stroke: float = _f(0.25, "m", "piston travel; x = 0 at the cap end")
+    v01: float = _f(5e-5, "m^3", "piston-side dead volume (hoses, ports)")
+    v02: float = _f(5e-5, "m^3", "rod-side dead volume (hoses, ports)")
+    leakage: float = _f(0.0, "m^3/(s*Pa)", "cross-piston laminar leakage coefficient")
+    endstop_stiffness: float = _f(1e8, "N/m", "penalty stiffness of the end stops")
+    endstop_damping: float = _f(6e4, "N*s/m", "end-stop damping (acts only in contact)")
+
+    def __post_init__(self) -> None:
+        self._check("a1", gt=0.0)
+        self._check("a2", gt=0.0)
+        self._check("stroke", gt=0.0)
+        self._check("v01", ge=0.0)
+        self._check("v02", ge=0.0)
+        self._check("leakage", ge=0.0)
+        self._check("endstop_stiffness", ge=0.0)
+        self._check("endstop_damping", ge=0.0)
+
+    @property
+    def gamma(self) -> float:
+        """Area ratio γ = a1/a2 [-]."""
+        return self.a1 / self.a2
+
+    def volumes(self, x):
+        """Chamber volumes at piston position `x`.
+
+        Parameters
+        ----------
+        x : float or numpy.ndarray
+            Piston position from the cap end [m].
+
+        Returns
+        -------
+        (V1, V2) : tuple of float or numpy.ndarray
+            ``V1 = v01 + a1·x`` and ``V2 = v02 + a2·(stroke − x)`` [m^3].
+        """
+        return self.v01 + self.a1 * x, self.v02 + self.a2 * (self.stroke - x)
+
+
+@dataclass(frozen=True, slots=True)
+class Load(_Component):
+    """Moving mass, friction (viscous + Coulomb + Stribeck) and external force.
+
+    Parameters
+    ----------
+    mass : float
+        Moving mass: piston, rod and load [kg]; > 0.
+    viscous : float
+        Viscous friction coefficient [N*s/m]; ≥ 0.
+    coulomb : float
+        Coulomb friction force [N]; ≥ 0.
+    static : float or None
+        Breakaway (Stribeck) force [N]; None means equal to `coulomb` (no Stribeck peak);
+        when given it must be ≥ `coulomb`.
+    v_stribeck : float
+        Stribeck velocity [m/s]; > 0.
+    v_smooth : float
+        tanh regularisation velocity of the friction sign [m/s]; > 0.
+    force : float or signal
+        External force opposing extension [N]: a constant, or a :mod:`hydrodrive.commands`
+        signal of time (any object with ``pack()`` and ``breakpoints(t_end)``).
+    """
+
+    _name: ClassVar[str] = "load"
+
+    mass: float = _f(20.0, "kg", "moving mass (piston, rod, load)")
+    viscous: float = _f(1000.0, "N*s/m", "viscous friction")
+    coulomb: float = _f(150.0, "N", "Coulomb friction")
+    static: float | None = _f(None, "N", "breakaway (Stribeck) force; None = coulomb")
+    v_stribeck: float = _f(5e-3, "m/s", "Stribeck velocity")
+    v_smooth: float = _f(1e-3, "m/s", "tanh regularisation velocity of the friction sign")
+    force: Any = _f(0.0, "N", "external force opposing extension: a float or a signal")
+
+    def __post_init__(self) -> None:
+        self._check("mass", gt=0.0)
+        self._check("viscous", ge=0.0)
+        self._check("coulomb", ge=0.0)
+        if self.static is not None:
+            self._check("static", f"must be >= load.coulomb = {self.coulomb:g} N",
+                        ge=self.coulomb)
+        self._check("v_stribeck", gt=0.0)
+        self._check("v_smooth", gt=0.0)
+        if not _is_signal(self.force):
+            if isinstance(self.force, str | bytes):
+                raise ParameterError(
+                    "load.force", self.force,
+                    "must be a float or a hydrodrive.commands signal (a signal's repr string "
+                    "cannot be turned back into a signal)", "N",
+                )
+            self._check("force")
+
+    @property
+    def static_force(self) -> float:
+        """Breakaway force in effect [N]: `static`, or `coulomb` when `static` is None."""
+        return self.coulomb if self.static is None else self.static
+
+    @property
+    def force_is_signal(self) -> bool:
+        """True when `force` is a time signal rather than a constant [-]."""
+        return _is_signal(self.force)
+
+
+@dataclass(frozen=True, slots=True)
+class Supply(_Component):
+    """Supply and tank pressures (gauge).
+
+    Parameters
+    ----------
+    ps : float
+        Supply pressure [Pa]; > pt.
+    pt : float
+        Tank (return) pressure [Pa]; above the fluid's cavitation pressure (checked in Drive).
+    """
+
+    _name: ClassVar[str] = "supply"
+
+    ps: float = _f(70e5, "Pa", "supply pressure")
+    pt: float = _f(0.0, "Pa", "tank pressure")
+
+    def __post_init__(self) -> None:
+        self._check("pt")
+        self._check("ps", f"must be > supply.pt = {self.pt:g} Pa", gt=self.pt)
+
+
+_COMPONENTS: dict[str, type] = {
+    "valve": Valve,
+    "ports": Ports,
+    "fluid": Fluid,
+    "cylinder": Cylinder,
+    "load": Load,
+    "supply": Supply,
+}
+
+
+# ----------------------------------------------------------------------------------- drive
+@dataclass(frozen=True, slots=True)
+class Drive:
+    """A complete valve-controlled asymmetric cylinder drive.
+
+    Parameters
+    ----------
+    valve : Valve
+        Servovalve dynamics.
+    ports : Ports
+        Port geometry (area gradient, laps, clearance).
+    fluid : Fluid
+        Oil and orifice law.
+    cylinder : Cylinder
+        Areas, stroke, dead volumes, leakage, end stops.
+    load : Load
+        Mass, friction, external force.
+    supply : Supply
+        Supply and tank pressure.
+
+    Notes
+    -----
+    Cross-component checks: ``supply.pt > fluid.p_cav`` (the tank must be above the
+    cavitation pressure).
+    """
+
+    valve: Valve = field(default_factory=Valve)
+    ports: Ports = field(default_factory=Ports)
+    fluid: Fluid = field(default_factory=Fluid)
+    cylinder: Cylinder = field(default_factory=Cylinder)
+    load: Load = field(default_factory=Load)
+    supply: Supply = field(default_factory=Supply)
+
+    def __post_init__(self) -> None:
+        for name, cls in _COMPONENTS.items():
+            value = getattr(self, name)
+            if not isinstance(value, cls):
+                raise ParameterError(name, value, f"must be a hydrodrive.params.{cls.__name__}")
+        if not self.supply.pt > self.fluid.p_cav:
+            raise ParameterError(
+                "supply.pt", self.supply.pt,
+                f"must be > fluid.p_cav = {self.fluid.p_cav:g} Pa", "Pa",
+            )
+
+    @property
+    def gamma(self) -> float:
+        """Area ratio γ = cylinder.a1 / cylinder.a2 [-]."""
+        return self.cylinder.a1 / self.cylinder.a2
+
+    def replace(self, **changes: Any) -> Drive:
+        """Return a validated copy with components or single fields changed.
+
+        Parameters
+        ----------
+        **changes
+            Either ``component=<component object>`` (``supply=Supply(ps=1e7)``), or
+            ``component=<dict of field changes>``, or dotted paths in SI units
+            (``**{"supply.ps": 1e7}``). Whole components are applied first, then the dotted
+            paths; all cross-component checks run once, on the result.
+
+        Returns
+        -------
+        Drive
+
+        Raises
+        ------
+        ParameterError
+            Unknown component or field (listing the allowed names, with a "did you mean"),
+            or an invalid value.
+        """
+        parts = {name: getattr(self, name) for name in _COMPONENTS}
+        dotted: dict[str, dict[str, Any]] = {}
+        allowed = list(_COMPONENTS)
+        for key, value in changes.items():
+            comp, dot, fname = key.partition(".")
+            if comp not in _COMPONENTS:
+                raise ParameterError(key, value, _did_you_mean(comp, allowed).replace(
+                    "unknown field", "unknown component"))
+            if dot:
+                if not fname:
+                    raise ParameterError(key, value, "a field name must follow the dot")
+                dotted.setdefault(comp, {})[fname] = value
+            elif isinstance(value, Mapping):
+                dotted.setdefault(comp, {}).update(value)
+            else:
+                if not isinstance(value, _COMPONENTS[comp]):
+                    raise ParameterError(
+                        comp, value,
+                        f"must be a hydrodrive.params.{_COMPONENTS[comp].__name__} or a dict "
+                        "of field changes",
+                    )
+                parts[comp] = value
+        for comp, fields_ in dotted.items():
+            parts[comp] = parts[comp].replace(**fields_)
+        return Drive(**parts)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Nested dict ``{component: {field: value}}`` of plain SI values (JSON-serialisable).
+
+        ``laps`` becomes a list (or None), ``static`` may be None, a signal ``force`` becomes
+        its ``repr`` string (which :meth:`from_dict` refuses: a signal is not data).
+        """
+        return {name: getattr(self, name).to_dict() for name in _COMPONENTS}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Drive:
+        """Inverse of :meth:`to_dict`; missing components/fields take defaults.
+
+        Parameters
+        ----------
+        d : Mapping[str, Mapping[str, Any]]
+            ``{component: {field: value}}`` in SI units.
+
+        Returns
+        -------
+        Drive
+
+        Raises
+        ------
+        ParameterError
+            Unknown component or field names (with a "did you mean"), or invalid values.
+        """
+        if not isinstance(d, Mapping):
+            raise ParameterError("drive", d, "must be a mapping of component names to dicts")
+        allowed = list(_COMPONENTS)
+        parts = {}
+        for key, sub in d.items():
+            if key not in _COMPONENTS:
+                raise ParameterError(str(key), key, _did_you_mean(str(key), allowed).replace(
+                    "unknown field", "unknown component"))
+            parts[key] = _COMPONENTS[key].from_dict(sub)
+        return cls(**parts)
+
+    def flat(self) -> dict[str, Any]:
+        """Flat dict ``"component.field"`` → value (SI), in the order of :data:`UNITS`."""
+        return {f"{c}.{k}": v for c, sub in self.to_dict().items() for k, v in sub.items()}
+
+
+def _build_tables() -> tuple[dict[str, str], dict[str, str]]:
+    units: dict[str, str] = {}
+    docs: dict[str, str] = {}
+    for comp, cls in _COMPONENTS.items():
+        for f in dataclasses.fields(cls):
+            units[f"{comp}.{f.name}"] = f.metadata["unit"]
+            docs[f"{comp}.{f.name}"] = f.metadata["doc"]
+    return units, docs
+
+
+#: ``"component.field"`` → SI unit string (``"-"`` = dimensionless). The one source of units.
+UNITS: dict[str, str]
+#: ``"component.field"`` → one-line description of the field.
+DESCRIPTIONS: dict[str, str]
+UNITS, DESCRIPTIONS = _build_tables()

@@ -1,0 +1,117 @@
+"""Commands: the valve input voltage u(t) [V], or a controller around a reference signal.
+
+Open loop, a command is a :class:`Signal` of time (the voltage [V]); closed loop, it is a
+:class:`Controller` (P/PI, saturated) around a reference position [m] or velocity [m/s].
+
+>>> from hydrodrive import commands as c
+>>> u = c.square(2.0, 1.0) + c.step(0.5, t0=0.25)
+>>> float(u(0.3)), float(u(0.6))
+(2.5, -1.5)
+>>> c.breakpoints(u, 2.0).tolist()
+[0.25, 0.5, 1.0, 1.5]
+
+For the compiled loop, :func:`pack` turns a command into plain float64 arrays
+``(terms, table, ctrl)`` read by the two numba kernels :func:`signal_value` and
+:func:`controller_output`; the layout and the kind codes are documented in
+``hydrodrive.commands._kernels`` and ``docs/commands.md``.
+"""
+
+from __future__ import annotations
+
+from hydrodrive.commands._kernels import (
+    CTRL_SIZE,
+    KIND_CONSTANT,
+    KIND_RAMP,
+    KIND_SAWTOOTH,
+    KIND_SINE,
+    KIND_SQUARE,
+    KIND_STEP,
+    KIND_TABLE,
+    KIND_TRIANGLE,
+    MODE_OPEN_LOOP,
+    MODE_POSITION,
+    MODE_VELOCITY,
+    N_COLUMNS,
+    controller_output,
+    signal_value,
+)
+from hydrodrive.commands.control import (
+    Controller,
+    Packed,
+    breakpoints,
+    evaluate,
+    pack,
+    position_control,
+    velocity_control,
+)
+from hydrodrive.commands.csv_table import table_from_csv
+from hydrodrive.commands.signals import (
+    Constant,
+    Ramp,
+    Sawtooth,
+    Scaled,
+    Signal,
+    Sine,
+    Square,
+    Step,
+    Sum,
+    Table,
+    Triangle,
+    as_signal,
+    constant,
+    ramp,
+    sawtooth,
+    sine,
+    square,
+    step,
+    table,
+    triangle,
+)
+
+table.from_csv = table_from_csv  # type: ignore[attr-defined]
+
+__all__ = [
+    "CTRL_SIZE",
+    "KIND_CONSTANT",
+    "KIND_RAMP",
+    "KIND_SAWTOOTH",
+    "KIND_SINE",
+    "KIND_SQUARE",
+    "KIND_STEP",
+    "KIND_TABLE",
+    "KIND_TRIANGLE",
+    "MODE_OPEN_LOOP",
+    "MODE_POSITION",
+    "MODE_VELOCITY",
+    "N_COLUMNS",
+    "Constant",
+    "Controller",
+    "Packed",
+    "Ramp",
+    "Sawtooth",
+    "Scaled",
+    "Signal",
+    "Sine",
+    "Square",
+    "Step",
+    "Sum",
+    "Table",
+    "Triangle",
+    "as_signal",
+    "breakpoints",
+    "constant",
+    "controller_output",
+    "evaluate",
+    "pack",
+    "position_control",
+    "ramp",
+    "sawtooth",
+    "signal_value",
+    "sine",
+    "square",
+    "step",
+    "table",
+    "table_from_csv",
+    "triangle",
+    "velocity_control",
+]

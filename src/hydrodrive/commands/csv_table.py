@@ -1,0 +1,108 @@
+"""Read a piecewise-linear :class:`~hydrodrive.commands.signals.Table` from a CSV file."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from pathlib import Path
+
+from hydrodrive.commands.signals import Table
+from hydrodrive.errors import ParameterError
+
+
+def table_from_csv(
+    path: str | os.PathLike[str], time_column: str = "t", value_column: str | None = None
+) -> Table:
+    """Read a table signal from a CSV file with a header row.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        CSV file, comma separated, first line the column names. Blank lines are skipped.
+    time_column : str
+        Name of the column of knot times [s]; strictly increasing, finite.
+    value_column : str or None
+        Name of the column of values (e.g. [V]). None: the file must have exactly one column
+        besides ``time_column``, and that one is used.
+
+    Returns
+    -------
+    Table
+        The piecewise-linear signal through the knots, holding the end values outside.
+
+    Raises
+    ------
+    ParameterError
+        File missing or empty, a column missing, fewer than 2 data rows, an empty,
+        non-numeric, NaN or infinite cell, or times not strictly increasing. The field names
+        the file, the column and the line (1-based, the header is line 1).
+    """
+    p = Path(path)
+    name = p.name
+    try:
+        with p.open(newline="", encoding="utf-8-sig") as fh:
+            rows = [(i, row) for i, row in enumerate(csv.reader(fh), start=1) if row]
+    except FileNotFoundError:
+        raise ParameterError("table_from_csv.path", str(p), "file not found") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise ParameterError("table_from_csv.path", str(p), f"cannot be read: {exc}") from None
+    if not rows:
+        raise ParameterError(f"{name}", str(p), "is empty; needs a header and 2 data rows")
+
+    _, header = rows[0]
+    header = [h.strip() for h in header]
+    columns = ", ".join(repr(h) for h in header)
+    if time_column not in header:
+        raise ParameterError(
+            f"{name}:time_column", time_column, f"no such column (columns: {columns})"
+        )
+    if value_column is None:
+        others = [h for h in header if h != time_column]
+        if len(others) != 1:
+            raise ParameterError(
+                f"{name}:value_column",
+                None,
+                f"must be given when there is not exactly one other column (columns: {columns})",
+            )
+        value_column = others[0]
+    elif value_column not in header:
+        raise ParameterError(
+            f"{name}:value_column", value_column, f"no such column (columns: {columns})"
+        )
+    it, iv = header.index(time_column), header.index(value_column)
+
+    data = rows[1:]
+    if len(data) < 2:
+        raise ParameterError(name, f"{len(data)} data rows", "needs at least 2 data rows")
+
+    times: list[float] = []
+    values: list[float] = []
+    for line, row in data:
+        t = _cell(name, time_column, line, row, it)
+        v = _cell(name, value_column, line, row, iv)
+        if times and not t > times[-1]:
+            what = "duplicated" if t == times[-1] else "not increasing"
+            raise ParameterError(
+                f"{name}:{time_column}[line {line}]",
+                t,
+                f"times must be strictly increasing ({what}: previous is {times[-1]!r})",
+                "s",
+            )
+        times.append(t)
+        values.append(v)
+    return Table(times, values)
+
+
+def _cell(name: str, column: str, line: int, row: list[str], index: int) -> float:
+    field = f"{name}:{column}[line {line}]"
+    if index >= len(row) or not row[index].strip():
+        raise ParameterError(field, None, "cell is missing or empty")
+    text = row[index].strip()
+    try:
+        x = float(text)
+    except ValueError:
+        raise ParameterError(field, text, "must be a number") from None
+    if not math.isfinite(x):
+        raise ParameterError(field, text, "must be finite (no NaN or inf)")
+    return x

@@ -1,0 +1,325 @@
+"""Compiled scalar kernels of the X factor (plain float64 in, float64 out).
+
+These are what the simulator calls inside its compiled time loop. They do not validate
+their inputs (the public :func:`hydrodrive.xfactor.x_factor` does); for ``av1, av2 >= 0``
+and ``gamma > 0`` none of them returns NaN.
+
+Arguments of every kernel
+-------------------------
+av1 : float
+    Opening of the ports P→A and B→T [m^2] (any common unit: only av1/av2 matters).
+av2 : float
+    Opening of the ports A→T and P→B [m^2].
+gamma : float
+    Area ratio A1/A2 [-].
+
+Notation: r = av1/av2, t = √γ, k = 1 + γ³. Ends (paper eqs 17-20): av2 = 0 gives X = 1
+(extending), av1 = 0 gives X = γ² (retracting); av1 = av2 = 0 (an overlapped valve in its
+dead band, no leakage) is taken as the limit r = 1 of equal leakage through both land pairs.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import numba
+
+METHOD_CODES = {"exact": 0, "quartic": 1, "quartic-exact": 2, "numerical": 3}
+
+#: Relative bracket tolerance of the compiled Brent solve of eq 25 (4 machine epsilons).
+NUMERICAL_RTOL = 4.0 * 2.220446049250313e-16
+#: Iteration cap of the Brent solve (it needs 6-12 iterations in practice).
+NUMERICAL_MAXITER = 100
+
+
+@numba.njit(cache=True)
+def x_exact(av1: float, av2: float, gamma: float) -> float:
+    """X by the exact closed form (SPEC §4.3): the larger root of the right factor of eq 40.
+
+    Returns
+    -------
+    float
+        X [-], between 1 and γ².
+
+    Notes
+    -----
+    With t = √γ and r = av1/av2 (r <= 1 branch)::
+
+        X = [r⁴(t⁶+1) + 2r³t³ + r²(t⁶-1)(t⁴-1) + 2rt⁷ + t¹⁰ + t⁴
+             + 2rt²(rt³+1)·√(r²(t⁶-t²+1) + 2rt³ + t⁶ - t⁴ + 1)]
+            / [(r²+1)(r²(t⁶+1) + 4rt³ + t⁶ + 1)]
+
+    For r > 1 numerator and denominator are divided by r⁴ and written in ρ = 1/r, so the
+    form stays finite as av2 → 0. Every term is positive for r, t > 0 (no cancellation).
+    """
+    t = math.sqrt(gamma)
+    t3 = gamma * t
+    t4 = gamma * gamma
+    t6 = t4 * gamma
+    t7 = t6 * t
+    t10 = t6 * t4
+    aa = t6 - gamma + 1.0  # t⁶ - t² + 1
+    bb = t6 - t4 + 1.0  # t⁶ - t⁴ + 1
+    cc = (t6 - 1.0) * (t4 - 1.0)
+    if av1 <= av2:
+        r = av1 / av2 if av2 > 0.0 else 1.0
+        r2 = r * r
+        num = (
+            r2 * r2 * (t6 + 1.0)
+            + 2.0 * r2 * r * t3
+            + r2 * cc
+            + 2.0 * r * t7
+            + t10
+            + t4
+            + 2.0 * r * gamma * (r * t3 + 1.0) * math.sqrt(r2 * aa + 2.0 * r * t3 + bb)
+        )
+        den = (r2 + 1.0) * (r2 * (t6 + 1.0) + 4.0 * r * t3 + t6 + 1.0)
+    else:
+        p = av2 / av1  # ρ = 1/r < 1
+        p2 = p * p
+        num = (
+            (t6 + 1.0)
+            + 2.0 * p * t3
+            + p2 * cc
+            + 2.0 * p2 * p * t7
+            + p2 * p2 * (t10 + t4)
+            + 2.0 * p * gamma * (t3 + p) * math.sqrt(aa + 2.0 * p * t3 + p2 * bb)
+        )
+        den = (1.0 + p2) * ((t6 + 1.0) + 4.0 * p * t3 + p2 * (t6 + 1.0))
+    return num / den
+
+
+@numba.njit(cache=True)
+def eq40_coefficients(r: float, gamma: float):
+    """Coefficients (a4, a3, a2, a1, a0) of the quartic eq 40 from eqs 30, 31, 35 and 39.
+
+    r = av1/av2 [-] must be > 0 and finite; gamma [-] > 0.
+    """
+    k = 1.0 + gamma**3
+    g2 = gamma * gamma
+    g5 = g2 * g2 * gamma
+    g6 = g5 * gamma
+    m = k * (0.5 * r - 0.5 * g2 / r)  # eq 30
+    n = k * (0.5 * r - 0.5 / r)  # eq 31
+    p = n * n + 1.0 + g6  # eq 35
+    q = 2.0 * m * n + (1.0 + g5) * k
+    h = m * m
+    a4 = p * p - 4.0 * g6  # eq 39
+    a3 = 4.0 * g5 * (1.0 + gamma) * k - 2.0 * p * q
+    a2 = (2.0 * p * h + q * q) - 4.0 * g5 * k * k
+    a1 = -2.0 * q * h
+    a0 = h * h
+    return a4, a3, a2, a1, a0
+
+
+@numba.njit(cache=True)
+def _cbrt_complex(z: complex) -> complex:
+    # principal cube root
+    if z == 0.0:
+        return 0.0j
+    return cmath.exp(cmath.log(z) / 3.0)
+
+
+@numba.njit(cache=True)
+def ferrari_roots(r: float, gamma: float):
+    """The four roots (X1, X2, X3, X4) of eq 42 by Ferrari's formula (eqs 41, 43-45).
+
+    Sign convention of eq 43 (S = ½√(U+V))::
+
+        X1 = -a/4 + S - ½√(2U - V - W)     X2 = -a/4 + S + ½√(2U - V - W)
+        X3 = -a/4 - S - ½√(2U - V + W)     X4 = -a/4 - S + ½√(2U - V + W)
+
+    Complex arithmetic throughout (principal square and cube roots). With this naming the
+    physical X is X4 for r < 1/√γ and X1 above when γ > 1, as in the paper's Table 1 (for
+    γ < 1 the two swap: X1 below, X4 above).
+    """
+    a4, a3, a2, a1, a0 = eq40_coefficients(r, gamma)
+    a = a3 / a4  # eq 41
+    b = a2 / a4
+    c = a1 / a4
+    d = a0 / a4
+    u = a * a / 4.0 - 2.0 * b / 3.0  # eq 44
+    z0 = b * b - 3.0 * a * c + 12.0 * d  # eq 45
+    z1 = 2.0 * b**3 - 9.0 * a * b * c + 27.0 * a * a * d + 27.0 * c * c - 72.0 * b * d
+    disc = cmath.sqrt(complex(z1 * z1 - 4.0 * z0**3))
+    lz = _cbrt_complex((z1 + disc) / 2.0)
+    if abs(lz) == 0.0:  # the other branch of the square root (Z0 = 0 case)
+        lz = _cbrt_complex((z1 - disc) / 2.0)
+    if abs(lz) == 0.0:
+        v = 0.0j
+    else:
+        v = lz / 3.0 + z0 / (3.0 * lz)
+    sq = cmath.sqrt(u + v)
+    e = a**3 - 4.0 * a * b + 8.0 * c
+    if abs(sq) == 0.0:
+        w = 0.0j
+    else:
+        w = e / (4.0 * sq)
+    rp = cmath.sqrt(2.0 * u - v + w)
+    rm = cmath.sqrt(2.0 * u - v - w)
+    base = -a / 4.0
+    x1 = base + 0.5 * sq - 0.5 * rm
+    x2 = base + 0.5 * sq + 0.5 * rm
+    x3 = base - 0.5 * sq - 0.5 * rp
+    x4 = base - 0.5 * sq + 0.5 * rp
+    return x1, x2, x3, x4
+
+
+@numba.njit(cache=True)
+def eq48_share_kernel(gamma: float) -> float:
+    """The paper's fitted share of the underlap on root X1 (eq 48) [-]."""
+    return ((0.00999 * gamma - 0.09352) * gamma + 0.3228) * gamma + 0.2328
+
+
+@numba.njit(cache=True)
+def _quartic_pick(av1: float, av2: float, gamma: float, s_switch: float) -> float:
+    # Ends and γ = 1, where eq 40 degenerates: the physical values (eqs 17-20).
+    if gamma == 1.0:
+        return 1.0
+    if av2 == 0.0 and av1 > 0.0:
+        return 1.0
+    if av1 == 0.0 and av2 > 0.0:
+        return gamma * gamma
+    if av1 == 0.0 and av2 == 0.0:
+        av1 = 1.0
+        av2 = 1.0
+    s = (av1 - av2) / (av1 + av2)  # normalised spool travel (eq 47), symmetric underlap
+    x1, x2, x3, x4 = ferrari_roots(av1 / av2, gamma)
+    # the root on the retracting side (s < switch) is X4 for γ > 1 and X1 for γ < 1
+    if gamma > 1.0:
+        x = x4.real if s < s_switch else x1.real
+    else:
+        x = x1.real if s < s_switch else x4.real
+    if not math.isfinite(x):  # coefficient overflow (|log r| beyond ~150): the end value
+        x = 1.0 if av1 > av2 else gamma * gamma
+    return x
+
+
+@numba.njit(cache=True)
+def x_quartic(av1: float, av2: float, gamma: float) -> float:
+    """X by the paper's route: Ferrari root of eq 42, X4/X1 chosen by the eq 48 fit.
+
+    X4 is taken for s < s_48 = 1 - 2·share_X1(γ) (eq 48), X1 for s >= s_48, where
+    s = (av1 - av2)/(av1 + av2) = xs/u is the normalised spool travel of eq 47. The real
+    part of the chosen root is returned (it is real away from the underlap's ends).
+    Between s_48 and the exact switch s* the wrong root is taken, as in the paper.
+    eq 48 was fitted for γ in [1.5, 4]; outside it the fit is extrapolated (share >= 1 for
+    γ > ~6.1 means X1 everywhere). For γ < 1 the retracting-side root is X1 (see
+    :func:`ferrari_roots`).
+    """
+    return _quartic_pick(av1, av2, gamma, 1.0 - 2.0 * eq48_share_kernel(gamma))
+
+
+@numba.njit(cache=True)
+def x_quartic_exact(av1: float, av2: float, gamma: float) -> float:
+    """X by the Ferrari roots of eq 42 chosen at the exact switch s* = -(√γ-1)/(√γ+1).
+
+    Equivalently X4 for r = av1/av2 < 1/√γ and X1 above (SPEC §4.4); for γ < 1, X1 below
+    and X4 above.
+    """
+    t = math.sqrt(gamma)
+    return _quartic_pick(av1, av2, gamma, -(t - 1.0) / (t + 1.0))
+
+
+@numba.njit(cache=True)
+def eq25_residual(x: float, w1: float, w2: float, gamma: float) -> float:
+    """Residual of eq 25 with the openings scaled to (w1, w2) = (av1, av2)/max(av1, av2)."""
+    k = 1.0 + gamma**3
+    return (
+        w1 * math.sqrt(max(k - x, 0.0))
+        - w2 * math.sqrt(max(x, 0.0))
+        - gamma * (w1 * math.sqrt(max(x * gamma, 0.0)) - w2 * math.sqrt(max(k - x * gamma, 0.0)))
+    )
+
+
+@numba.njit(cache=True)
+def x_numerical(av1: float, av2: float, gamma: float) -> float:
+    """X by a compiled Brent root solve of eq 25 on [1, γ²] ([γ², 1] for γ < 1).
+
+    The paper's reference method (it used MATLAB fsolve). Brent's method as in scipy's
+    ``brentq`` with xtol = 0 and rtol = :data:`NUMERICAL_RTOL` (4·eps): the bracket shrinks
+    to 4·eps·X, so X is within ~1e-15 relative of the root of the float64 residual.
+    """
+    if av1 == 0.0 and av2 == 0.0:
+        w1 = 1.0
+        w2 = 1.0
+    elif av1 >= av2:
+        w1 = 1.0
+        w2 = av2 / av1
+    else:
+        w1 = av1 / av2
+        w2 = 1.0
+    if w2 == 0.0:
+        return 1.0
+    if w1 == 0.0:
+        return gamma * gamma
+    xpre = min(1.0, gamma * gamma)
+    xcur = max(1.0, gamma * gamma)
+    if xpre == xcur:
+        return xcur
+    fpre = eq25_residual(xpre, w1, w2, gamma)
+    fcur = eq25_residual(xcur, w1, w2, gamma)
+    if fpre == 0.0:
+        return xpre
+    if fcur == 0.0:
+        return xcur
+    if (fpre > 0.0) == (fcur > 0.0):  # rounding at an end: the end with the smaller residual
+        return xpre if abs(fpre) < abs(fcur) else xcur
+    xblk = 0.0
+    fblk = 0.0
+    spre = 0.0
+    scur = 0.0
+    for _ in range(NUMERICAL_MAXITER):
+        if fpre != 0.0 and fcur != 0.0 and ((fpre < 0.0) != (fcur < 0.0)):
+            xblk = xpre
+            fblk = fpre
+            spre = xcur - xpre
+            scur = spre
+        if abs(fblk) < abs(fcur):
+            xpre = xcur
+            xcur = xblk
+            xblk = xpre
+            fpre = fcur
+            fcur = fblk
+            fblk = fpre
+        delta = 0.5 * NUMERICAL_RTOL * abs(xcur)
+        sbis = 0.5 * (xblk - xcur)
+        if fcur == 0.0 or abs(sbis) < delta:
+            return xcur
+        if abs(spre) > delta and abs(fcur) < abs(fpre):
+            if xpre == xblk:  # secant
+                stry = -fcur * (xcur - xpre) / (fcur - fpre)
+            else:  # inverse quadratic extrapolation
+                dpre = (fpre - fcur) / (xpre - xcur)
+                dblk = (fblk - fcur) / (xblk - xcur)
+                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
+            if 2.0 * abs(stry) < min(abs(spre), 3.0 * abs(sbis) - delta):
+                spre = scur
+                scur = stry
+            else:
+                spre = sbis
+                scur = sbis
+        else:
+            spre = sbis
+            scur = sbis
+        xpre = xcur
+        fpre = fcur
+        if abs(scur) > delta:
+            xcur += scur
+        else:
+            xcur += delta if sbis > 0.0 else -delta
+        fcur = eq25_residual(xcur, w1, w2, gamma)
+    return xcur
+
+
+@numba.njit(cache=True)
+def x_by_method(av1: float, av2: float, gamma: float, method_code: int) -> float:
+    """X by the method with integer code ``method_code`` (see :data:`METHOD_CODES`)."""
+    if method_code == 0:
+        return x_exact(av1, av2, gamma)
+    if method_code == 1:
+        return x_quartic(av1, av2, gamma)
+    if method_code == 2:
+        return x_quartic_exact(av1, av2, gamma)
+    return x_numerical(av1, av2, gamma)

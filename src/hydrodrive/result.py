@@ -1,0 +1,494 @@
+"""The outcome of a simulation: trajectories, solver statistics, files and plots.
+
+:class:`Result` holds the sampled trajectories as float64 numpy arrays in SI units, the
+:class:`SolverStats` of the run, the model name, the :class:`~hydrodrive.params.Drive` that was
+simulated and free-form metadata. It converts to pandas and xarray, saves to Parquet, CSV or
+NetCDF (always atomically, through :mod:`hydrodrive._io`), plots the standard four panels and
+summarises itself as a JSON-serialisable dict.
+
+pandas, pyarrow, xarray and matplotlib are imported inside the methods that need them, so that
+building a Result (e.g. in ``simulate``) costs nothing extra.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hydrodrive._io import atomic_path
+from hydrodrive.errors import ParameterError
+from hydrodrive.params import Drive
+
+__all__ = ["MODELS", "VARIABLES", "Result", "SolverStats"]
+
+#: Model names a Result can carry.
+MODELS = ("generalised", "fundamental")
+
+#: Result variable → (SI unit, long name). ``t`` is the time axis; the others are sampled at t.
+VARIABLES: dict[str, tuple[str, str]] = {
+    "t": ("s", "time"),
+    "u": ("V", "valve command voltage"),
+    "xs": ("m", "spool displacement"),
+    "av1": ("m^2", "port opening Av1 (P->A and B->T)"),
+    "av2": ("m^2", "port opening Av2 (A->T and P->B)"),
+    "X": ("-", "X factor (NaN for the fundamental model)"),
+    "x": ("m", "piston position from the cap end"),
+    "v": ("m/s", "piston velocity"),
+    "p1": ("Pa", "piston-side chamber pressure (gauge)"),
+    "p2": ("Pa", "rod-side chamber pressure (gauge)"),
+    "ple": ("Pa", "effective load pressure (P1*A1 - P2*A2)/AE"),
+    "q1": ("m^3/s", "flow into the piston-side chamber"),
+    "q2": ("m^3/s", "flow out of the rod-side chamber"),
+}
+
+_SERIES = [name for name in VARIABLES if name != "t"]
+_EXTENSIONS = {".parquet": "parquet", ".pq": "parquet", ".csv": "csv", ".nc": "netcdf"}
+_PLOT_FORMATS = ("png", "svg", "pdf")
+
+
+def _version() -> str:
+    from hydrodrive import __version__
+
+    return __version__
+
+
+def _jsonable(obj: Any) -> str:
+    """JSON text of `obj`; anything JSON cannot hold is written as its repr."""
+    return json.dumps(obj, default=repr, sort_keys=True)
+
+
+@dataclass(frozen=True, slots=True)
+class SolverStats:
+    """Work counters and settings of one integration.
+
+    Parameters
+    ----------
+    solver : str
+        Name of the integrator that ran (e.g. ``"rk45"``, ``"rosenbrock"``, ``"scipy-LSODA"``).
+    n_steps : int
+        Accepted steps [-].
+    n_rhs : int
+        Right-hand-side evaluations [-].
+    n_rejected : int
+        Rejected steps [-].
+    n_jac : int
+        Jacobian evaluations [-].
+    wall_time : float
+        Wall-clock time of the integration [s].
+    rtol : float
+        Relative tolerance [-].
+    atol : float
+        Absolute tolerance (in the scaled state) [-].
+    success : bool
+        True when the integration reached the end time.
+    message : str
+        Solver's message (reason of failure, or ``"ok"``).
+    n_restarts : int, optional
+        Restarts at command discontinuities [-]; 0 by default.
+    """
+
+    solver: str
+    n_steps: int
+    n_rhs: int
+    n_rejected: int
+    n_jac: int
+    wall_time: float
+    rtol: float
+    atol: float
+    success: bool
+    message: str
+    n_restarts: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("n_steps", "n_rhs", "n_rejected", "n_jac", "n_restarts"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
+                raise ParameterError(f"stats.{name}", value, "must be an integer >= 0")
+            object.__setattr__(self, name, int(value))
+        for name in ("wall_time", "rtol", "atol"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+                raise ParameterError(f"stats.{name}", value, "must be a real number")
+            object.__setattr__(self, name, float(value))
+        object.__setattr__(self, "success", bool(self.success))
+        object.__setattr__(self, "solver", str(self.solver))
+        object.__setattr__(self, "message", str(self.message))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict of the fields (JSON-serialisable)."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(eq=False, repr=False)
+class Result:
+    """Trajectories of one simulation, in SI units.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times, non-decreasing [s].
+    u : numpy.ndarray
+        Valve command voltage [V].
+    xs : numpy.ndarray
+        Spool displacement [m].
+    av1 : numpy.ndarray
+        Port opening Av1 (P→A and B→T) [m^2].
+    av2 : numpy.ndarray
+        Port opening Av2 (A→T and P→B) [m^2].
+    X : numpy.ndarray
+        X factor [-]. The fundamental model has no X factor: all NaN there.
+    x : numpy.ndarray
+        Piston position from the cap end [m].
+    v : numpy.ndarray
+        Piston velocity [m/s].
+    p1 : numpy.ndarray
+        Piston-side chamber pressure, gauge [Pa].
+    p2 : numpy.ndarray
+        Rod-side chamber pressure, gauge [Pa].
+    ple : numpy.ndarray
+        Effective load pressure (P1·A1 − P2·A2)/AE [Pa] (paper eq 16).
+    q1 : numpy.ndarray
+        Flow into the piston-side chamber [m^3/s].
+    q2 : numpy.ndarray
+        Flow out of the rod-side chamber [m^3/s].
+    stats : SolverStats
+        Work counters of the integration.
+    model : str
+        ``"generalised"`` or ``"fundamental"``.
+    drive : Drive
+        The parameters that were simulated.
+    meta : dict
+        Free-form metadata (command description, settings ...); JSON-serialisable values are
+        kept as they are in files, others as their repr.
+
+    Notes
+    -----
+    All arrays are converted to 1-D float64 and must have the same length (at least one
+    sample). ``len(result)`` is the number of samples.
+    """
+
+    t: np.ndarray
+    u: np.ndarray
+    xs: np.ndarray
+    av1: np.ndarray
+    av2: np.ndarray
+    X: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    p1: np.ndarray
+    p2: np.ndarray
+    ple: np.ndarray
+    q1: np.ndarray
+    q2: np.ndarray
+    stats: SolverStats
+    model: str
+    drive: Drive
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n = None
+        for name in VARIABLES:
+            arr = np.asarray(getattr(self, name), dtype=np.float64)
+            if arr.ndim != 1:
+                raise ParameterError(f"result.{name}", arr.shape, "must be a 1-D array")
+            if n is None:
+                n = arr.size
+                if n < 1:
+                    raise ParameterError("result.t", arr.shape, "must hold at least one sample")
+            elif arr.size != n:
+                raise ParameterError(
+                    f"result.{name}", arr.shape, f"must have the length of t ({n})"
+                )
+            setattr(self, name, arr)
+        if not np.all(np.isfinite(self.t)) or np.any(np.diff(self.t) < 0):
+            raise ParameterError("result.t", "...", "must be finite and non-decreasing", "s")
+        if self.model not in MODELS:
+            raise ParameterError("result.model", self.model, "must be one of " + ", ".join(MODELS))
+        if not isinstance(self.stats, SolverStats):
+            raise ParameterError("result.stats", self.stats, "must be a SolverStats")
+        if not isinstance(self.drive, Drive):
+            raise ParameterError("result.drive", self.drive, "must be a hydrodrive Drive")
+        self.meta = dict(self.meta)
+
+    # ------------------------------------------------------------------ basics
+    def __len__(self) -> int:
+        return int(self.t.size)
+
+    def __repr__(self) -> str:
+        s = self.stats
+        status = "success" if s.success else f"FAILED ({s.message})"
+        return (
+            f"Result({self.model} model, {len(self)} samples over "
+            f"{self.t[0]:g}-{self.t[-1]:g} s: final x = {self.x[-1] * 1e3:.4g} mm, "
+            f"v = {self.v[-1] * 1e3:.4g} mm/s; solver {s.solver}: {s.n_steps} steps, "
+            f"{s.n_rhs} RHS calls, {s.wall_time * 1e3:.3g} ms wall time, {status})"
+        )
+
+    def _attrs(self) -> dict[str, str]:
+        """File-level metadata as strings (JSON where structured)."""
+        return {
+            "model": self.model,
+            "hydrodrive_version": _version(),
+            "solver_stats": _jsonable(self.stats.to_dict()),
+            "parameters": _jsonable(self.drive.to_dict()),
+            "meta": _jsonable(self.meta),
+            "pressure_reference": "gauge (relative to atmosphere)",
+        }
+
+    # ------------------------------------------------------------ conversions
+    def to_pandas(self):
+        """Trajectories as a :class:`pandas.DataFrame` indexed by time ``t`` [s].
+
+        Returns
+        -------
+        pandas.DataFrame
+            One column per variable (``u, xs, av1, av2, X, x, v, p1, p2, ple, q1, q2``), SI;
+            ``df.attrs["units"]`` maps every column and ``"t"`` to its unit,
+            ``df.attrs["long_names"]`` to a description, ``df.attrs["model"]`` is the model.
+        """
+        import pandas as pd
+
+        df = pd.DataFrame(
+            {name: getattr(self, name) for name in _SERIES},
+            index=pd.Index(self.t, name="t"),
+        )
+        df.attrs["units"] = {name: unit for name, (unit, _) in VARIABLES.items()}
+        df.attrs["long_names"] = {name: long for name, (_, long) in VARIABLES.items()}
+        df.attrs["model"] = self.model
+        return df
+
+    def to_xarray(self):
+        """Trajectories as an :class:`xarray.Dataset` along the dimension ``"time"``.
+
+        Returns
+        -------
+        xarray.Dataset
+            Coordinate ``time`` [s] and one variable per series, each with ``units`` and
+            ``long_name`` attributes. Global attributes: ``model``, ``hydrodrive_version``,
+            ``solver_stats`` (JSON) and each counter as ``solver_<name>`` (``success`` as
+            0/1, since NetCDF has no booleans), ``parameters`` (the resolved Drive as JSON,
+            :meth:`Drive.from_dict` reads it back), ``meta`` (JSON), ``pressure_reference``.
+        """
+        import xarray as xr
+
+        data_vars = {
+            name: ("time", getattr(self, name), {"units": VARIABLES[name][0],
+                                                 "long_name": VARIABLES[name][1]})
+            for name in _SERIES
+        }
+        attrs: dict[str, Any] = dict(self._attrs())
+        for key, value in self.stats.to_dict().items():
+            attrs[f"solver_{key}"] = int(value) if isinstance(value, bool) else value
+        return xr.Dataset(
+            data_vars,
+            coords={"time": ("time", self.t, {"units": "s", "long_name": "time"})},
+            attrs=attrs,
+        )
+
+    # ------------------------------------------------------------------ files
+    def save(self, path, format: str | None = None) -> Path:
+        """Write the trajectories to a file, atomically.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Destination. Its extension chooses the format unless `format` is given:
+            ``.parquet``/``.pq`` (Parquet), ``.csv`` (CSV), ``.nc`` (NetCDF-4 via h5netcdf).
+        format : {"parquet", "csv", "netcdf"}, optional
+            Overrides the extension.
+
+        Returns
+        -------
+        pathlib.Path
+            The path written.
+
+        Raises
+        ------
+        ParameterError
+            For an unknown extension or format (naming the path and the allowed ones).
+
+        Notes
+        -----
+        Units travel with the data in every format:
+
+        - Parquet: column ``t`` then the series, SI; each Arrow field has metadata ``unit`` and
+          ``long_name``; the schema metadata key ``hydrodrive`` holds JSON with ``units``,
+          ``long_names`` and the attributes of :meth:`to_xarray` (model, version, solver
+          statistics, parameters, meta).
+        - CSV: CSV has no standard place for units, so they are part of the column names:
+          ``t[s], u[V], xs[m], ..., p1[Pa], q1[m^3/s]`` (``X[-]`` is dimensionless). Values
+          are written as the shortest repr that round-trips float64 (read back exactly with
+          ``pandas.read_csv(path, float_precision="round_trip")``); NaN is an empty field.
+        - NetCDF: the Dataset of :meth:`to_xarray` (units in the variable attributes).
+        """
+        dest = Path(path)
+        if format is None:
+            fmt = _EXTENSIONS.get(dest.suffix.lower())
+            if fmt is None:
+                raise ParameterError(
+                    "path", str(dest),
+                    "unknown file type; allowed extensions: " + ", ".join(_EXTENSIONS),
+                )
+        else:
+            fmt = format
+            if fmt not in ("parquet", "csv", "netcdf"):
+                raise ParameterError("format", format, "must be one of parquet, csv, netcdf")
+        with atomic_path(dest) as tmp:
+            if fmt == "parquet":
+                self._write_parquet(tmp)
+            elif fmt == "csv":
+                self._write_csv(tmp)
+            else:
+                self.to_xarray().to_netcdf(tmp, engine="h5netcdf")
+        return dest
+
+    def _write_parquet(self, tmp: Path) -> None:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        fields = [
+            pa.field(name, pa.float64(), nullable=False,
+                     metadata={"unit": unit, "long_name": long})
+            for name, (unit, long) in VARIABLES.items()
+        ]
+        meta = dict(self._attrs())
+        meta["units"] = {name: unit for name, (unit, _) in VARIABLES.items()}
+        meta["long_names"] = {name: long for name, (_, long) in VARIABLES.items()}
+        schema = pa.schema(fields, metadata={"hydrodrive": _jsonable(meta)})
+        table = pa.Table.from_arrays([pa.array(getattr(self, n)) for n in VARIABLES],
+                                     schema=schema)
+        pq.write_table(table, tmp)
+
+    def _write_csv(self, tmp: Path) -> None:
+        df = self.to_pandas().reset_index()
+        df.columns = [f"{name}[{VARIABLES[name][0]}]" for name in df.columns]
+        df.to_csv(tmp, index=False, lineterminator="\n")
+
+    # ------------------------------------------------------------------- plot
+    def plot(self, path=None, *, show_x: bool = True):
+        """The standard four-panel figure, optionally saved (atomically).
+
+        Panels, sharing the time axis [s]: spool displacement xs [µm] (with the X factor [-]
+        on a twin axis when `show_x` and the model has one, and the underlap ±u dashed);
+        pressures p1, p2, ple [bar]; piston velocity [mm/s]; piston position [mm].
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            When given, the figure is saved there; the extension chooses the format
+            (``.png``, ``.svg``, ``.pdf``).
+        show_x : bool, optional
+            Draw the X factor on a twin axis of the spool panel (default True).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Built without pyplot (no global state, no display needed).
+        """
+        if path is not None:
+            ext = Path(path).suffix.lower().lstrip(".")
+            if ext not in _PLOT_FORMATS:
+                raise ParameterError(
+                    "path", str(path),
+                    "unknown figure type; allowed extensions: "
+                    + ", ".join("." + f for f in _PLOT_FORMATS),
+                )
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(8.0, 9.0), layout="constrained")
+        FigureCanvasAgg(fig)
+        ax_s, ax_p, ax_v, ax_x = fig.subplots(4, 1, sharex=True)
+        t = self.t
+
+        ax_s.plot(t, self.xs * 1e6, color="C0", label="xs")
+        u = self.drive.ports.underlap
+        if u > 0:
+            for sign in (1, -1):
+                ax_s.axhline(sign * u * 1e6, color="0.5", lw=0.8, ls="--")
+        ax_s.set_ylabel("spool xs [µm]")
+        if show_x and np.any(np.isfinite(self.X)):
+            ax_X = ax_s.twinx()
+            ax_X.plot(t, self.X, color="C3", lw=1.0, label="X")
+            ax_X.set_ylabel("X factor [-]", color="C3")
+
+        ax_p.plot(t, self.p1 / 1e5, label="p1")
+        ax_p.plot(t, self.p2 / 1e5, label="p2")
+        ax_p.plot(t, self.ple / 1e5, label="ple")
+        ax_p.set_ylabel("pressure [bar]")
+        ax_p.legend(loc="best", fontsize="small")
+
+        ax_v.plot(t, self.v * 1e3, color="C2")
+        ax_v.set_ylabel("velocity [mm/s]")
+        ax_x.plot(t, self.x * 1e3, color="C4")
+        ax_x.set_ylabel("position [mm]")
+        ax_x.set_xlabel("time [s]")
+        for ax in (ax_s, ax_p, ax_v, ax_x):
+            ax.grid(True, lw=0.4, alpha=0.6)
+
+        s = self.stats
+        fig.suptitle(
+            f"{self.model} model — solver {s.solver}, {s.n_steps} steps, "
+            f"{s.wall_time * 1e3:.3g} ms"
+        )
+        if path is not None:
+            with atomic_path(path) as tmp:
+                fig.savefig(tmp, format=Path(path).suffix.lower().lstrip("."))
+        return fig
+
+    # --------------------------------------------------------------- summary
+    def summary(self) -> dict[str, Any]:
+        """Key figures of the run as a JSON-serialisable dict (SI units).
+
+        Returns
+        -------
+        dict
+            ``model``, ``hydrodrive_version``, ``n_samples``, ``t_start``, ``t_end`` and
+            ``duration`` [s]; ``final``: x [m], v [m/s], p1, p2, ple [Pa] at the last sample;
+            ``peaks``: ``max_abs_v`` [m/s], ``max_p1``, ``min_p1``, ``max_p2``, ``min_p2``,
+            ``min_pressure`` (lowest chamber pressure), ``max_abs_ple`` [Pa]; ``stats``: the
+            solver statistics; ``units``: unit of every entry above. Non-finite numbers (a
+            failed run) are given as None so that the dict stays strict JSON.
+        """
+
+        def num(value: float) -> float | None:
+            value = float(value)
+            return value if math.isfinite(value) else None
+
+        def peak(fn, arr) -> float | None:
+            finite = arr[np.isfinite(arr)]
+            return num(fn(finite)) if finite.size else None
+
+        final = {name: num(getattr(self, name)[-1]) for name in ("x", "v", "p1", "p2", "ple")}
+        both = np.concatenate([self.p1, self.p2])
+        peaks = {
+            "max_abs_v": peak(np.max, np.abs(self.v)),
+            "max_p1": peak(np.max, self.p1),
+            "min_p1": peak(np.min, self.p1),
+            "max_p2": peak(np.max, self.p2),
+            "min_p2": peak(np.min, self.p2),
+            "min_pressure": peak(np.min, both),
+            "max_abs_ple": peak(np.max, np.abs(self.ple)),
+        }
+        units = {"duration": "s", "t_start": "s", "t_end": "s"}
+        units.update({k: VARIABLES[k][0] for k in final})
+        units.update({"max_abs_v": "m/s"})
+        units.update({k: "Pa" for k in peaks if k != "max_abs_v"})
+        return {
+            "model": self.model,
+            "hydrodrive_version": _version(),
+            "n_samples": len(self),
+            "t_start": float(self.t[0]),
+            "t_end": float(self.t[-1]),
+            "duration": float(self.t[-1] - self.t[0]),
+            "final": final,
+            "peaks": peaks,
+            "stats": self.stats.to_dict(),
+            "units": units,
+        }

@@ -450,8 +450,8 @@ class Table(Signal):
         tk, vk = self.t, self.values
         # segment index from t_ref: tk[i] <= t_ref < tk[i + 1]; clipped for the formula
         i = np.clip(np.searchsorted(tk, t_ref, side="right") - 1, 0, tk.size - 2)
-        slope = (vk[i + 1] - vk[i]) / (tk[i + 1] - tk[i])
-        inner = vk[i] + slope * (t - tk[i])
+        # same operation order as the compiled kernel, so both round alike
+        inner = vk[i] + (vk[i + 1] - vk[i]) * (t - tk[i]) / (tk[i + 1] - tk[i])
         return np.where(t_ref < tk[0], vk[0], np.where(t_ref >= tk[-1], vk[-1], inner))
 
     def _row(self, table_start: int) -> tuple[list[float], np.ndarray]:

@@ -294,10 +294,12 @@ def test_breakpoints_sorted_unique_inside(sig, t_end):
     assert bp.dtype == np.float64
     assert np.all(np.diff(bp) > 0)
     assert np.all((bp > 0) & (bp < t_end))
-    # between breakpoints the signal is smooth: a midpoint t_ref reproduces the value
+    # no piece changes between breakpoints: any t_ref inside a segment gives the same value
     edges = np.concatenate([[0.0], bp, [t_end]])
-    mids = 0.5 * (edges[:-1] + edges[1:])
-    np.testing.assert_allclose(sig(mids, mids), sig(mids))
+    width = np.diff(edges)
+    mids = edges[:-1] + 0.5 * width
+    for frac in (0.2, 0.8):
+        np.testing.assert_allclose(sig(mids, edges[:-1] + frac * width), sig(mids), rtol=1e-12)
 
 
 def test_breakpoints_of_sum_match_union():

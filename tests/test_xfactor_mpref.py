@@ -23,7 +23,9 @@ def mp_eq25(av1: float, av2: float, gamma: float) -> mp.mpf:
 
         def f(x):
             return (
-                w1 * mp.sqrt(k - x) - w2 * mp.sqrt(x) - g * (w1 * mp.sqrt(x * g) - w2 * mp.sqrt(k - x * g))
+                w1 * mp.sqrt(k - x)
+                - w2 * mp.sqrt(x)
+                - g * (w1 * mp.sqrt(x * g) - w2 * mp.sqrt(k - x * g))
             )
 
         flo, fhi = f(lo), f(hi)

@@ -98,7 +98,7 @@ def _is_signal(obj: object) -> bool:
 
 
 def _did_you_mean(name: str, allowed: list[str]) -> str:
-    close = difflib.get_close_matches(name, allowed, n=1)
+    close = difflib.get_close_matches(name, allowed, n=1, cutoff=0.5)
     hint = f"; did you mean {close[0]!r}?" if close else ""
     return "unknown field; allowed: " + ", ".join(allowed) + hint
 

@@ -54,6 +54,11 @@ def _load(name: str) -> tuple[Drive, dict[str, tuple[Any, str, str]]]:
         raise ParameterError("preset", name, "unknown preset; allowed: " + ", ".join(files))
     fname = files[name]
     data = tomllib.loads(resources.files(__name__).joinpath(fname).read_text(encoding="utf-8"))
+    return _parse(data, fname)
+
+
+def _parse(data: dict[str, Any], fname: str) -> tuple[Drive, dict[str, tuple[Any, str, str]]]:
+    """Check a parsed preset table (units, sources, coverage) and build its Drive."""
     nested: dict[str, dict[str, Any]] = {}
     prov: dict[str, tuple[Any, str, str]] = {}
     for comp, table in data.items():

@@ -323,8 +323,8 @@ class Result:
           statistics, parameters, meta).
         - CSV: CSV has no standard place for units, so they are part of the column names:
           ``t[s], u[V], xs[m], ..., p1[Pa], q1[m^3/s]`` (``X[-]`` is dimensionless). Values
-          are written as the shortest repr that round-trips float64 (read back exactly with
-          ``pandas.read_csv(path, float_precision="round_trip")``); NaN is an empty field.
+          are written as the shortest repr that round-trips float64 (``pandas.read_csv``
+          reads them back exactly); NaN is an empty field.
         - NetCDF: the Dataset of :meth:`to_xarray` (units in the variable attributes).
         """
         dest = Path(path)

@@ -7,8 +7,7 @@ from typing import Any
 import numpy as np
 
 from hydrodrive.errors import ParameterError
-from hydrodrive.xfactor._ufuncs import UFUNCS
-from hydrodrive.xfactor.kernels import METHOD_CODES
+from hydrodrive.xfactor.kernels import METHOD_CODES, UFUNCS
 
 METHODS = tuple(METHOD_CODES)
 

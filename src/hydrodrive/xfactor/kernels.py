@@ -87,7 +87,10 @@ def x_exact(av1: float, av2: float, gamma: float) -> float:
             + 2.0 * p * gamma * (t3 + p) * math.sqrt(aa + 2.0 * p * t3 + p2 * bb)
         )
         den = (1.0 + p2) * ((t6 + 1.0) + 4.0 * p * t3 + p2 * (t6 + 1.0))
-    return num / den
+    # the true X lies in [1, γ²]; rounding may step one ulp outside: keep it inside
+    if gamma >= 1.0:
+        return min(max(num / den, 1.0), t4)
+    return min(max(num / den, t4), 1.0)
 
 
 @numba.njit(cache=True)
@@ -323,3 +326,37 @@ def x_by_method(av1: float, av2: float, gamma: float, method_code: int) -> float
     if method_code == 2:
         return x_quartic_exact(av1, av2, gamma)
     return x_numerical(av1, av2, gamma)
+
+
+# --- numpy ufuncs over the kernels (the vectorised API's loop bodies) -------------------------
+# Kept in this module on purpose: numba's cache is invalidated only when the file of the
+# decorated function changes, so ufuncs living elsewhere would keep stale inlined kernels.
+_SIG = ["float64(float64, float64, float64)"]
+
+
+@numba.vectorize(_SIG, cache=True)
+def exact_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
+    return x_exact(av1, av2, gamma)
+
+
+@numba.vectorize(_SIG, cache=True)
+def quartic_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
+    return x_quartic(av1, av2, gamma)
+
+
+@numba.vectorize(_SIG, cache=True)
+def quartic_exact_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
+    return x_quartic_exact(av1, av2, gamma)
+
+
+@numba.vectorize(_SIG, cache=True)
+def numerical_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
+    return x_numerical(av1, av2, gamma)
+
+
+UFUNCS = {
+    "exact": exact_ufunc,
+    "quartic": quartic_ufunc,
+    "quartic-exact": quartic_exact_ufunc,
+    "numerical": numerical_ufunc,
+}

@@ -14,7 +14,7 @@ __version__ = "0.1.0"
 # public name -> module that defines it
 _LAZY = {
     "x_factor": "hydrodrive.xfactor",
-    "simulate": "hydrodrive.simulate",
+    "simulate": "hydrodrive.simulation",
     "Result": "hydrodrive.result",
     "Drive": "hydrodrive.params",
     "Valve": "hydrodrive.params",

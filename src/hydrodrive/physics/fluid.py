@@ -1,0 +1,72 @@
+"""Effective bulk modulus of oil with entrained gas, and the cavitation floor.
+
+Oil of bulk modulus B with a gas volume fraction α0 (gas volume per liquid volume at
+atmospheric pressure) compressed isothermally (Merritt, *Hydraulic Control Systems*, §2.6;
+Jelali & Kroll, *Hydraulic Servo-systems*, §3.1.2):
+
+.. math:: \\alpha(p) = \\alpha_0\\,\\frac{p_{g,0}}{p_g},\\qquad
+          B_e = \\frac{1+\\alpha}{1/B + \\alpha/p_g}
+
+where :math:`p_g` is the gas pressure measured from the cavitation pressure
+:math:`p_{cav}` (gauge; about −0.95 bar, i.e. the vapour pressure in absolute terms) and
+:math:`p_{g,0} = -p_{cav}` is its value at atmospheric pressure (0 gauge).
+
+As :math:`p \\to p_{cav}` the gas takes up the volume and :math:`B_e \\to p_g/\\alpha \\to 0`:
+the pressure approaches the cavitation pressure exponentially and never crosses it (SPEC §8
+pitfall 2: a clamp would make the integrators chatter). Every oil holds some undissolved gas
+— the cavitation nuclei — so a floor ``ALPHA_NUCLEI = 1e-5`` is always added to the user's
+``air_fraction``. It softens B by 9.5 % at 0 bar gauge, by 0.1 % at 8 bar and by < 0.003 %
+at 70 bar. ``p_g`` is a softplus of ``p − p_cav`` (width ``P_SMOOTH`` = 100 Pa) so the
+formula stays finite and smooth if a step overshoots below p_cav.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+ALPHA_NUCLEI = 1e-5  # [-] undissolved gas always present (cavitation nuclei)
+P_SMOOTH = 100.0  # [Pa] width of the softplus that keeps the gas pressure positive
+
+
+@njit(cache=True, error_model="numpy")
+def gas_pressure(p: float, p_cav: float) -> float:
+    """Gas pressure measured from the cavitation pressure, softplus-smoothed [Pa].
+
+    Parameters
+    ----------
+    p : float
+        Gauge pressure [Pa].
+    p_cav : float
+        Cavitation pressure, gauge [Pa].
+    """
+    z = (p - p_cav) / P_SMOOTH
+    if z > 30.0:
+        return p - p_cav
+    return P_SMOOTH * math.log1p(math.exp(z))
+
+
+@njit(cache=True, error_model="numpy")
+def bulk_modulus(p: float, bulk: float, air_fraction: float, p_cav: float) -> float:
+    """Effective bulk modulus of oil with gas at gauge pressure ``p`` [Pa].
+
+    Parameters
+    ----------
+    p : float
+        Gauge pressure [Pa].
+    bulk : float
+        Bulk modulus of the gas-free oil [Pa].
+    air_fraction : float
+        Entrained gas volume fraction at atmospheric pressure [-] (``ALPHA_NUCLEI`` is added).
+    p_cav : float
+        Cavitation pressure, gauge [Pa], < 0.
+
+    Returns
+    -------
+    float
+        Effective bulk modulus [Pa], > 0, -> 0 as p -> p_cav.
+    """
+    pg = gas_pressure(p, p_cav)
+    alpha = (air_fraction + ALPHA_NUCLEI) * (-p_cav) / pg
+    return (1.0 + alpha) / (1.0 / bulk + alpha / pg)

@@ -1,0 +1,49 @@
+"""Sharp-edged orifice flow with a laminar-turbulent blend.
+
+Turbulent orifice law (source paper eqs 6-9; Merritt, *Hydraulic Control Systems*, eq 2-1)
+
+.. math:: q = C_d A \\sqrt{2/\\rho}\\,\\mathrm{sign}(\\Delta p)\\sqrt{|\\Delta p|}
+
+has an infinite slope at :math:`\\Delta p = 0`, which stalls implicit and explicit
+integrators alike (SPEC §8 pitfall 3). Below a transition pressure :math:`p_{tr}` real
+orifices turn laminar; the C-infinity blend used by Simscape's orifice blocks (SPEC §7)
+
+.. math:: q = C_d A \\sqrt{2/\\rho}\\;\\frac{\\Delta p}{(\\Delta p^2 + p_{tr}^2)^{1/4}}
+
+is linear for :math:`|\\Delta p| \\ll p_{tr}` (slope :math:`C_d A\\sqrt{2/\\rho}/\\sqrt{p_{tr}}`)
+and turbulent for :math:`|\\Delta p| \\gg p_{tr}`; its relative deviation from the turbulent
+law is :math:`1-(1+(p_{tr}/\\Delta p)^2)^{-1/4} \\approx \\tfrac14 (p_{tr}/\\Delta p)^2`,
+i.e. 4e-5 at Δp = 8 bar with the default p_tr = 0.1 bar.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True, error_model="numpy")
+def orifice_flow(area: float, dp: float, cd: float, rho: float, p_tr: float) -> float:
+    """Signed orifice flow with the laminar-turbulent blend.
+
+    Parameters
+    ----------
+    area : float
+        Orifice opening [m^2], >= 0.
+    dp : float
+        Pressure drop across the orifice, upstream minus downstream [Pa]; any sign.
+    cd : float
+        Discharge coefficient [-].
+    rho : float
+        Fluid density [kg/m^3].
+    p_tr : float
+        Laminar-turbulent transition pressure [Pa], >= 0 (0 gives the pure turbulent law).
+
+    Returns
+    -------
+    float
+        Volume flow in the direction of the pressure drop [m^3/s].
+    """
+    # sqrt(sqrt()) is the 1/4 power, several times faster than pow
+    return cd * area * math.sqrt(2.0 / rho) * dp / math.sqrt(math.sqrt(dp * dp + p_tr * p_tr))

@@ -1,0 +1,235 @@
+"""Turn validated scenario tables into library objects: a Drive, a command, simulate() kwargs.
+
+Problems found here (an unknown preset, a value the Drive refuses, a CSV file that cannot be
+read, ``output_dt`` longer than ``t_end``) are collected in :class:`Context` with their key
+paths, so that one error lists all of them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hydrodrive.errors import ParameterError
+
+__all__ = ["Context", "command", "drive", "settings"]
+
+
+@dataclass
+class Context:
+    """Where the scenario lives (for CSV paths), its raw data and the problems found."""
+
+    base: Path
+    data: dict[str, Any]
+    problems: list[tuple[str, Any, str]] = field(default_factory=list)
+
+    def raw(self, path: str) -> Any:
+        """The value as written at dotted `path` (``"drive.supply.ps"``), or a marker."""
+        from hydrodrive.scenario.core import _MISSING
+
+        node: Any = self.data
+        for key in path.replace("]", "").replace("[", ".").split("."):
+            if isinstance(node, dict) and key in node:
+                node = node[key]
+            elif isinstance(node, list) and key.isdigit() and int(key) < len(node):
+                node = node[int(key)]
+            else:
+                return _MISSING
+        return node
+
+    def add(self, path: str, allowed: str, value: Any = None, *, raw: bool = True) -> None:
+        """Record a problem at `path`; the value shown is the raw one when it exists."""
+        from hydrodrive.scenario.core import _MISSING
+
+        shown = self.raw(path) if raw else _MISSING
+        if shown is _MISSING:
+            shown = value if value is not None else _MISSING
+        self.problems.append((path, shown, allowed))
+
+
+# ----------------------------------------------------------------------------------- drive
+def drive(table: Any, ctx: Context, check: bool = True) -> tuple[str, Any, dict[str, Any]]:
+    """The Drive: preset, then every field given in ``[drive.<component>]``.
+
+    Returns
+    -------
+    (preset name, Drive, changes)
+        `changes` maps ``"component.field"`` to the SI value set by the scenario.
+    """
+    from hydrodrive import presets
+    from hydrodrive.params import UNITS, Drive
+    from hydrodrive.scenario.core import DEFAULT_PRESET
+    from hydrodrive.scenario.schema import COMPONENTS, unknown
+
+    name = DEFAULT_PRESET
+    if table is not None and table.preset is not None:
+        name = table.preset
+    elif isinstance(ctx.raw("drive.preset"), str):
+        name = ctx.raw("drive.preset")
+    available = presets.names()
+    if name in available:
+        base = presets.get(name)
+    else:
+        ctx.add("drive.preset", unknown("preset", name, available), name)
+        base = Drive()
+    if not check:
+        return name, base, {}
+
+    changes: dict[str, Any] = {}
+    if table is not None:
+        for comp in COMPONENTS:
+            section = getattr(table, comp)
+            if section is None:
+                continue
+            for fname, value in section.given().items():
+                path = f"{comp}.{fname}"
+                if path == "load.force" and not isinstance(value, float | int):
+                    value = signal(value, ctx, f"drive.{path}")
+                    if value is None:
+                        continue
+                elif path == "ports.laps" and value is not None:
+                    value = tuple(value)
+                changes[path] = value
+    try:
+        result = base.replace(**changes)
+    except ParameterError as exc:
+        found = False
+        for path, value in changes.items():
+            try:
+                base.replace(**{path: value})
+            except ParameterError as one:
+                found = True
+                _drive_problem(ctx, one, UNITS)
+        if not found:
+            _drive_problem(ctx, exc, UNITS)
+        result = base
+    return name, result, changes
+
+
+def _drive_problem(ctx: Context, exc: ParameterError, units: dict[str, str]) -> None:
+    unit = units.get(str(exc.field).split("[")[0], exc.unit or "")
+    allowed = exc.allowed
+    raw = ctx.raw(f"drive.{exc.field}")
+    if isinstance(raw, str) and unit and unit != "-":
+        allowed += f" (in SI: {exc.value!r} {unit})"
+    elif not isinstance(raw, str | int | float | list | tuple):
+        allowed += f" ({exc.value!r} {unit} is the preset's value)".replace(" -", "")
+    ctx.add(f"drive.{exc.field}", allowed, exc.value)
+
+
+# --------------------------------------------------------------------------------- command
+def command(model: Any, ctx: Context, loc: str) -> Any:
+    """The command object for the ``[command]`` table (a Signal or a Controller)."""
+    from hydrodrive import commands as c
+
+    kind = model.type
+    if kind in ("position_control", "velocity_control"):
+        ref = model.reference
+        if not isinstance(ref, float | int):
+            ref = signal(ref, ctx, f"{loc}.reference")
+            if ref is None:
+                return None
+        factory = c.position_control if kind == "position_control" else c.velocity_control
+        try:
+            return factory(ref, kp=model.kp, ki=model.ki, u_max=model.u_max, u_min=model.u_min)
+        except ParameterError as exc:
+            key = str(exc.field).rsplit(".", 1)[-1]
+            ctx.add(f"{loc}.{key}", exc.allowed, exc.value)
+            return None
+    return signal(model, ctx, loc)
+
+
+def signal(model: Any, ctx: Context, loc: str) -> Any:
+    """A :mod:`hydrodrive.commands` signal from a signal table (None after a problem)."""
+    from hydrodrive import commands as c
+
+    kind = model.type
+    try:
+        if kind == "sum":
+            terms = [signal(t, ctx, f"{loc}.terms[{i}]") for i, t in enumerate(model.terms)]
+            if any(t is None for t in terms):
+                return None
+            total = terms[0]
+            for t in terms[1:]:
+                total = total + t
+            return total
+        if kind == "table":
+            return _table(model, ctx, loc)
+        if kind == "step":
+            return c.step(model.level, model.t0)
+        if kind == "constant":
+            return c.constant(model.level)
+        if kind == "ramp":
+            return c.ramp(model.slope, model.t0)
+        if kind == "sine":
+            return c.sine(model.amplitude, model.frequency, model.offset, model.phase)
+        factory = {"square": c.square, "sawtooth": c.sawtooth, "triangle": c.triangle}[kind]
+        return factory(model.amplitude, model.frequency, model.offset)
+    except ParameterError as exc:
+        key = str(exc.field).split(".", 1)[-1]
+        ctx.add(f"{loc}.{key}", exc.allowed, exc.value)
+        return None
+
+
+def _table(model: Any, ctx: Context, loc: str) -> Any:
+    from hydrodrive import commands as c
+    from hydrodrive.scenario.schema import unit_scale
+
+    inline = model.t is not None or model.values is not None
+    if model.csv is not None and inline:
+        ctx.add(f"{loc}.csv", "give either csv = \"file.csv\" or the inline arrays t and "
+                "values, not both")
+        return None
+    if model.csv is None:
+        for key in ("time_unit", "value_unit"):
+            if getattr(model, key) is not None:
+                ctx.add(f"{loc}.{key}", "applies only to a csv file; write the inline "
+                        "array entries with units instead (t = [\"0 s\", \"50 ms\"])")
+                return None
+        missing = [k for k in ("t", "values") if getattr(model, k) is None]
+        if missing:
+            ctx.add(f"{loc}.{missing[0]}", "missing: a table needs t = [...] and values = "
+                    "[...] of the same length, or csv = \"file.csv\"")
+            return None
+        try:
+            return c.table(model.t, model.values)
+        except ParameterError as exc:
+            key = str(exc.field).split(".", 1)[-1]
+            ctx.add(f"{loc}.{key}", exc.allowed, exc.value)
+            return None
+
+    csv_path = Path(model.csv)
+    if not csv_path.is_absolute():
+        csv_path = ctx.base / csv_path
+    try:
+        tab = c.table_from_csv(csv_path, time_column=model.time_column,
+                               value_column=model.value_column)
+    except ParameterError as exc:
+        ctx.add(f"{loc}.csv", f"{exc} (file {csv_path})")
+        return None
+    try:
+        ts = unit_scale(model.time_unit, "s", f"{loc}.time_unit")
+        vs = unit_scale(model.value_unit, model.unit, f"{loc}.value_unit")
+    except ParameterError as exc:
+        ctx.add(exc.field, exc.allowed)
+        return None
+    if ts == 1.0 and vs == 1.0:
+        return tab
+    return c.table(tab.t * ts, tab.values * vs)
+
+
+# -------------------------------------------------------------------------------- settings
+def settings(model: Any, ctx: Context) -> dict[str, Any]:
+    """simulate() keyword arguments from ``[simulation]`` (only the keys given, plus t_end)."""
+    out = model.given()
+    out["t_end"] = model.t_end
+    if "model" not in out:
+        out["model"] = model.model
+    if "x_factor" not in out:
+        out["x_factor"] = model.x_factor
+    dt = out.get("output_dt")
+    if dt is not None and dt > model.t_end:
+        ctx.add("simulation.output_dt", f"must be <= t_end = {model.t_end:g} s "
+                f"(got {dt:g} s)")
+    return out

@@ -1,0 +1,510 @@
+"""Load a scenario file: TOML → overrides → schema → Drive, command, simulate() settings.
+
+Every problem found is reported, with its key path, the value as written and what is allowed,
+in one :class:`ScenarioError` (a :class:`hydrodrive.errors.ParameterError`).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import tomllib
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hydrodrive.errors import ParameterError
+from hydrodrive.scenario.units import show
+
+__all__ = [
+    "DEFAULT_PRESET",
+    "Scenario",
+    "ScenarioError",
+    "apply_overrides",
+    "load_scenario",
+    "loads_scenario",
+    "parse_override",
+]
+
+#: Preset used when ``[drive]`` names none.
+DEFAULT_PRESET = "moog76-102"
+_ROOTS = ("drive", "command", "simulation")
+
+
+# ---------------------------------------------------------------------------------- errors
+class ScenarioError(ParameterError):
+    """One or more problems in a scenario; ``problems`` lists ``(path, value, allowed)``.
+
+    The message has one line per problem: ``drive.supply.ps = "70 kg": expected a pressure
+    (e.g. "70 bar", Pa), got mass``. ``field``, ``value`` and ``allowed`` are those of the
+    first problem.
+    """
+
+    def __init__(
+        self, problems: list[tuple[str, Any, str]], source: str | None = None
+    ) -> None:
+        first = problems[0]
+        super().__init__(first[0], first[1], first[2])
+        self.problems = list(problems)
+        self.source = source
+        lines = [_line(*p) for p in problems]
+        where = f"{source}: " if source else ""
+        if len(lines) == 1:
+            msg = where + lines[0]
+        else:
+            msg = f"{where}{len(lines)} problems:\n" + "\n".join("  " + ln for ln in lines)
+        self.args = (msg,)
+
+
+_MISSING = object()
+
+
+def _line(path: str, value: Any, allowed: str) -> str:
+    if value is _MISSING:
+        return f"{path}: {allowed}"
+    return f"{path} = {_show_value(value)}: {allowed}"
+
+
+def _show_value(value: Any, depth: int = 0) -> str:
+    """A value as written in TOML (inline), shortened when long."""
+    if isinstance(value, dict):
+        if depth > 1:
+            return "{...}"
+        items = [f"{k} = {_show_value(v, depth + 1)}" for k, v in list(value.items())[:4]]
+        more = ", ..." if len(value) > 4 else ""
+        return "{" + ", ".join(items) + more + "}"
+    if isinstance(value, list):
+        items = [_show_value(v, depth + 1) for v in value[:6]]
+        more = ", ..." if len(value) > 6 else ""
+        return "[" + ", ".join(items) + more + "]"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return show(value)
+
+
+def _walk(data: Any, loc: tuple[Any, ...]) -> tuple[str, Any]:
+    """Key path and raw value for a pydantic error location (union tags dropped)."""
+    parts: list[str] = []
+    value: Any = data
+    for i, elem in enumerate(loc):
+        last = i == len(loc) - 1
+        if isinstance(value, dict) and isinstance(elem, str) and value.get("type") == elem \
+                and elem not in value:
+            continue  # the tag of a discriminated union (the signal type)
+        if isinstance(value, dict) and elem in value:
+            parts.append(str(elem))
+            value = value[elem]
+        elif isinstance(value, list) and isinstance(elem, int) and 0 <= elem < len(value):
+            parts[-1] = f"{parts[-1]}[{elem}]" if parts else f"[{elem}]"
+            value = value[elem]
+        elif last:
+            parts.append(str(elem))
+            value = _MISSING
+        # else: a union tag (the signal type, or "signal"/"value"): not part of the path
+    return ".".join(parts), value
+
+
+def _table_fields(data: Any) -> str:
+    return ", ".join(data) if isinstance(data, dict) and data else ""
+
+
+def _problems_from_validation(
+    exc: Any, data: dict[str, Any], prefix: tuple[str, ...] = ()
+) -> list[tuple[str, Any, str]]:
+    """Turn a pydantic ValidationError into ``(path, value, allowed)`` triples."""
+    from hydrodrive.scenario.schema import COMMAND_TYPES, OPEN_LOOP_TYPES, unknown
+
+    out: list[tuple[str, Any, str]] = []
+    for err in exc.errors(include_url=False):
+        path, value = _walk(data, (*prefix, *err["loc"]))
+        kind = err["type"]
+        ctx = err.get("ctx") or {}
+        if kind == "hd_unknown":
+            for key, reason in ctx["unknown"]:
+                sub = value.get(key) if isinstance(value, dict) else None
+                out.append((f"{path}.{key}" if path else key, sub, reason))
+            continue
+        if kind == "hd_value":
+            out.append((path, value, ctx["reason"]))
+            continue
+        root = path.split(".")[0].split("[")[0]
+        types = COMMAND_TYPES if root == "command" and "reference" not in path else (
+            *OPEN_LOOP_TYPES, "sum")
+        if kind == "union_tag_invalid":
+            tag = ctx.get("tag", "")
+            value = value.get("type") if isinstance(value, dict) else value
+            out.append((f"{path}.type", value, unknown("signal type", tag, types)))
+        elif kind == "union_tag_not_found":
+            out.append((f"{path}.type", _MISSING,
+                        "missing: every signal table needs type = one of " + ", ".join(types)))
+        elif kind == "missing":
+            out.append((path, _MISSING, "missing: this key is required"))
+        elif kind in ("model_type", "model_attributes_type", "dict_type"):
+            out.append((path, value, f"expected a table ([{path}] with its keys), "
+                        f"got {_kind(value)}"))
+        elif kind == "list_type":
+            out.append((path, value, f"expected an array of tables ([[{path}]]), "
+                        f"got {_kind(value)}"))
+        elif kind == "too_short":
+            out.append((path, value, "must hold at least one entry"))
+        else:
+            out.append((path, value, err["msg"]))
+    return out
+
+
+def _kind(value: Any) -> str:
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, int | float):
+        return "a number"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, dict):
+        return "a table"
+    return type(value).__name__
+
+
+# ------------------------------------------------------------------------------- overrides
+def parse_override(text: str) -> tuple[list[str | int], Any]:
+    """Split a ``path=value`` override into its key path and TOML value.
+
+    Parameters
+    ----------
+    text : str
+        ``"supply.ps=100 bar"``, ``'drive.supply.ps="100 bar"'``, ``"simulation.t_end=3 s"``,
+        ``"command.terms.0.amplitude=1 V"``. The value is read as a TOML value when it is
+        one (``1e-6``, ``"100 bar"``, ``true``, ``[1, 2]``) and as a plain string otherwise
+        (``100 bar``, ``fundamental``). Drive components may be given without ``drive.``.
+
+    Returns
+    -------
+    (path, value)
+        `path` as a list of keys (integers for array indices), starting with ``drive``,
+        ``command`` or ``simulation``.
+
+    Raises
+    ------
+    ParameterError
+        Without ``=``, with an empty key or value, or an unknown top-level key.
+    """
+    from hydrodrive.scenario.schema import COMPONENTS, did_you_mean
+
+    example = 'expected path=value, e.g. supply.ps="100 bar" or simulation.t_end=2s'
+    if not isinstance(text, str) or "=" not in text:
+        raise ParameterError("--set", text, example)
+    key, _, raw = text.partition("=")
+    key, raw = key.strip(), raw.strip()
+    parts: list[str | int] = [int(p) if p.isdigit() else p for p in key.split(".")]
+    if not key or any(p == "" for p in parts) or not raw:
+        raise ParameterError("--set", text, example)
+    if parts[0] in COMPONENTS or parts[0] == "preset":
+        parts.insert(0, "drive")
+    if parts[0] not in _ROOTS:
+        allowed = [*_ROOTS, *COMPONENTS]
+        raise ParameterError(
+            "--set", text, f"unknown key {parts[0]!r}{did_you_mean(str(parts[0]), allowed)}; "
+            "a path starts with drive, command, simulation or a drive component ("
+            + ", ".join(COMPONENTS) + ")",
+        )
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return parts, value
+
+
+def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
+    """A deep copy of `data` with every ``path=value`` override set (see parse_override).
+
+    Raises
+    ------
+    ParameterError
+        For bad syntax, or a path through something that is not a table or array.
+    """
+    out = copy.deepcopy(data)
+    for text in overrides:
+        parts, value = parse_override(text)
+        node: Any = out
+        for i, key in enumerate(parts[:-1]):
+            where = ".".join(map(str, parts[: i + 1]))
+            if isinstance(node, list):
+                if not isinstance(key, int) or not 0 <= key < len(node):
+                    raise ParameterError("--set", text, f"{where}: no such array index "
+                                         f"(the array has {len(node)} entries)")
+                node = node[key]
+                continue
+            nxt = node.get(key) if isinstance(node, dict) else None
+            if nxt is None:
+                nxt = node.setdefault(key, {})
+            if not isinstance(nxt, dict | list):
+                raise ParameterError("--set", text,
+                                     f"{where} is {_kind(nxt)}, not a table: cannot set a key "
+                                     "inside it")
+            node = nxt
+        last = parts[-1]
+        if isinstance(node, list):
+            if not isinstance(last, int) or not 0 <= last < len(node):
+                raise ParameterError("--set", text, "no such array index")
+            node[last] = value
+        else:
+            node[str(last)] = value
+    return out
+
+
+# ------------------------------------------------------------------------------- scenario
+@dataclass(frozen=True)
+class Scenario:
+    """A loaded, validated scenario.
+
+    Attributes
+    ----------
+    drive : hydrodrive.params.Drive
+        The drive: the preset with the file's and the overrides' changes (SI).
+    command : hydrodrive.commands.Signal or hydrodrive.commands.Controller
+        The valve command [V] (open loop) or the controller around its reference.
+    t_end : float
+        Simulated time [s].
+    settings : dict
+        Keyword arguments of :func:`hydrodrive.simulation.simulate` other than drive, command
+        and t_end, as given in ``[simulation]`` (SI); unset ones keep simulate's defaults.
+    preset : str
+        Name of the preset the drive starts from.
+    path : pathlib.Path or None
+        The scenario file (None for a scenario read from a string).
+    overrides : tuple of str
+        The ``path=value`` overrides applied, as given.
+    text : str
+        The file's TOML text, as read.
+    data : dict
+        The TOML data with the overrides applied (what was validated).
+    """
+
+    drive: Any
+    command: Any
+    t_end: float
+    settings: dict[str, Any]
+    preset: str
+    path: Path | None
+    overrides: tuple[str, ...]
+    text: str
+    data: dict[str, Any] = field(repr=False)
+    drive_changes: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    def simulate_kwargs(self) -> dict[str, Any]:
+        """``settings`` as keyword arguments for simulate() (a fresh dict)."""
+        return dict(self.settings)
+
+    def run(self, progress: Any = False) -> Any:
+        """Simulate the scenario.
+
+        Parameters
+        ----------
+        progress : bool or callable, optional
+            ``progress(t_done, t_end)`` (times in [s]) called about 50 times during the run
+            by :func:`hydrodrive.simulation.simulate`; ``False`` or None: no report.
+
+        Returns
+        -------
+        hydrodrive.result.Result
+            With ``meta["scenario"]`` (the path) and ``meta["overrides"]`` set.
+
+        Raises
+        ------
+        hydrodrive.errors.SimulationError
+            When a step or wall-time limit is hit.
+        """
+        from hydrodrive.simulation import simulate
+
+        callback = progress if callable(progress) else None
+        result = simulate(self.drive, self.command, self.t_end, progress=callback,
+                          **self.settings)
+        result.meta.setdefault("scenario", str(self.path) if self.path else None)
+        result.meta.setdefault("overrides", list(self.overrides))
+        result.meta.setdefault("command", describe_command(self.command))
+        return result
+
+    def resolved(self) -> dict[str, Any]:
+        """Everything resolved, JSON-serialisable: drive (value and unit of every field),
+        command, settings (SI, with units), the preset, the file path and the overrides."""
+        from hydrodrive.params import UNITS
+
+        flat = self.drive.flat()
+        params = {path: {"value": _plain(flat[path]), "unit": UNITS[path],
+                         "changed": path in self.drive_changes} for path in UNITS}
+        units = {"t_end": "s", "rtol": "-", "atol": "-", "output_dt": "s", "x0": "m",
+                 "max_steps": "-", "max_wall_time": "s", "model": "", "x_factor": "",
+                 "solver": "", "scipy_method": "", "x_rate": ""}
+        settings = {"t_end": {"value": self.t_end, "unit": "s"}}
+        for key, value in self.settings.items():
+            settings[key] = {"value": _plain(value), "unit": units.get(key, "")}
+        return {
+            "scenario": str(self.path) if self.path else None,
+            "overrides": list(self.overrides),
+            "preset": self.preset,
+            "drive": params,
+            "command": describe_command(self.command),
+            "simulation": settings,
+        }
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, int | float | str | bool) or value is None:
+        return value
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    return repr(value)
+
+
+def describe_command(command: Any) -> dict[str, Any]:
+    """A JSON-serialisable description of a command (SI values)."""
+    from hydrodrive import commands as c
+
+    def sig(s: Any) -> dict[str, Any]:
+        if isinstance(s, c.Sum):
+            return {"type": "sum", "terms": [sig(t) for t in s.terms]}
+        if isinstance(s, c.Scaled):
+            return {"type": "scaled", "gain": s.gain, "signal": sig(s.signal)}
+        if isinstance(s, c.Table):
+            return {"type": "table", "knots": int(s.t.size), "t_first": float(s.t[0]),
+                    "t_last": float(s.t[-1]), "min": float(s.values.min()),
+                    "max": float(s.values.max())}
+        d = {"type": type(s).__name__.lower()}
+        for f in dataclasses.fields(s):
+            d[f.name] = _plain(getattr(s, f.name))
+        return d
+
+    if isinstance(command, c.Controller):
+        return {"type": f"{command.mode}_control", "reference": sig(command.reference),
+                "kp": command.kp, "ki": command.ki, "u_min": command.u_min,
+                "u_max": command.u_max}
+    return sig(command)
+
+
+def load_scenario(
+    path: str | Path, overrides: Iterable[str] = ()
+) -> Scenario:
+    """Read, override and validate a scenario file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML scenario. A table's ``csv`` file is found relative to it.
+    overrides : iterable of str
+        ``path=value`` overrides applied before validation (see :func:`parse_override`).
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ParameterError
+        (a :class:`ScenarioError` for validation problems) when the file is missing,
+        unreadable or not valid TOML, or for any invalid key or value, all listed.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ParameterError("scenario", str(p), "file not found") from None
+    except IsADirectoryError:
+        raise ParameterError("scenario", str(p), "is a folder, expected a .toml file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParameterError("scenario", str(p), f"cannot be read ({exc})") from None
+    return loads_scenario(text, overrides, path=p)
+
+
+def loads_scenario(
+    text: str, overrides: Iterable[str] = (), *, path: str | Path | None = None
+) -> Scenario:
+    """Like :func:`load_scenario`, from TOML text; `path` names it and anchors CSV files."""
+    p = Path(path) if path is not None else None
+    source = str(p) if p is not None else None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError("scenario", source or "<text>",
+                             f"is not valid TOML: {exc}") from None
+    overrides = tuple(overrides)
+    data = apply_overrides(data, overrides)
+    return _build(data, text=text, path=p, overrides=overrides)
+
+
+def _build(data: dict[str, Any], *, text: str, path: Path | None,
+           overrides: tuple[str, ...]) -> Scenario:
+    from pydantic import ValidationError
+
+    from hydrodrive.scenario import build
+    from hydrodrive.scenario.schema import section_validators, unknown
+
+    source = str(path) if path is not None else None
+    problems: list[tuple[str, Any, str]] = []
+    for key in data:
+        if key not in _ROOTS:
+            problems.append((key, data[key], unknown("top-level table", key, _ROOTS)))
+    for key in ("command", "simulation"):
+        if key not in data:
+            problems.append((key, _MISSING, f"missing: the [{key}] table is required"))
+    models: dict[str, Any] = {}
+    for key, adapter in section_validators().items():
+        if key not in data:
+            continue
+        try:
+            models[key] = adapter.validate_python(data[key])
+        except ValidationError as exc:
+            problems += _problems_from_validation(exc, data, prefix=(key,))
+    ctx = build.Context(base=path.parent if path is not None else Path.cwd(), data=data)
+    preset, drive, changes = build.drive(models.get("drive"), ctx,
+                                         check="drive" in models or "drive" not in data)
+    command = build.command(models["command"], ctx, "command") if "command" in models else None
+    settings = build.settings(models["simulation"], ctx) if "simulation" in models else {}
+    problems += ctx.problems
+    if problems:
+        raise ScenarioError(_mark(_sorted(problems), _override_paths(overrides)), source)
+    t_end = settings.pop("t_end")
+    return Scenario(drive=drive, command=command, t_end=t_end, settings=settings, preset=preset,
+                    path=path, overrides=overrides, text=text, data=data,
+                    drive_changes=changes)
+
+
+def _sorted(problems: list[tuple[str, Any, str]]) -> list[tuple[str, Any, str]]:
+    """Problems in file order: drive, command, simulation, then anything else."""
+    order = {"drive": 0, "command": 1, "simulation": 2}
+    return sorted(problems, key=lambda p: order.get(p[0].split(".")[0].split("[")[0], 3))
+
+
+def _override_paths(overrides: tuple[str, ...]) -> set[str]:
+    out = set()
+    for text in overrides:
+        parts, _ = parse_override(text)
+        out.add(".".join(map(str, parts)))
+    return out
+
+
+def _mark(problems: list[tuple[str, Any, str]], set_paths: set[str]
+          ) -> list[tuple[str, Any, str]]:
+    """Append "(from --set)" to problems whose key was given by an override."""
+    out = []
+    for path, value, allowed in problems:
+        plain = path.replace("[", ".").replace("]", "")
+        if any(plain == s or plain.startswith(s + ".") for s in set_paths):
+            allowed += " (from --set)"
+        out.append((path, value, allowed))
+    return out
+
+
+def _raw(data: Mapping[str, Any], dotted: str) -> Any:
+    node: Any = data
+    for key in dotted.split("."):
+        if not isinstance(node, Mapping) or key not in node:
+            return _MISSING
+        node = node[key]
+    return node

@@ -1,0 +1,1 @@
+"""Benchmarks behind ``hydrodrive bench`` (timing, not tests)."""

@@ -71,7 +71,10 @@ def emit(rows: list[dict], columns: list[tuple[str, str, str]], fmt: str, title:
             v = r.get(key, "")
             cells.append(format(v, spec) if isinstance(v, float) and spec else str(v))
         table.add_row(*cells)
-    Console().print(table)
+    console = Console()
+    if not console.is_terminal:  # piped: do not squeeze the columns to 80 characters
+        console = Console(width=200)
+    console.print(table)
 
 
 @xfactor_app.command("table")
@@ -95,12 +98,11 @@ def table(
 
     rows = table1(gamma, underlap * 1e-6, points)
     cols = [
-        ("xs_mm", "xs [mm]", ".6f"),
-        ("s", "xs/u", ".4f"),
-        ("X_exact", "X exact", ".10f"),
-        ("X_quartic", "X quartic (eq 48)", ".10f"),
-        ("X_quartic-exact", "X quartic (exact switch)", ".10f"),
-        ("X_numerical", "X numerical", ".10f"),
+        ("xs_mm", "xs (mm)", ".6f"),
+        ("X_exact", "exact", ".10f"),
+        ("X_quartic", "quartic (eq 48)", ".10f"),
+        ("X_quartic-exact", "quartic-exact", ".10f"),
+        ("X_numerical", "numerical", ".10f"),
         ("quartic_root", "eq 48 root", ""),
         ("exact_root", "exact root", ""),
     ]
@@ -108,7 +110,7 @@ def table(
         cols += [
             ("X_paper", "X paper", ".9f"),
             ("paper_root", "paper root", ""),
-            ("rel_err_exact", "|exact/paper-1|", ".1e"),
+            ("rel_err_exact", "exact vs paper", ".1e"),
         ]
     emit(rows, cols, fmt, f"Table 1: X factor, γ = {gamma:.6g}, u = {underlap:g} µm")
 

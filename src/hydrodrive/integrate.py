@@ -51,6 +51,9 @@ A71, A73, A74, A75, A76 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 /
 E1, E3, E4, E5, E6, E7 = (
     71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
 )
+# auto: switch to the Rosenbrock pair only when DOPRI5 is held at its stability limit at
+# steps below this [s] (a stiff mode faster than ~1.6e5 1/s); above it DOPRI5 is cheaper.
+STIFF_H = 2e-5
 # Shampine-Reichelt Rosenbrock 2(3)
 RD = 1.0 / (2.0 + math.sqrt(2.0))
 RE32 = 6.0 + math.sqrt(2.0)
@@ -289,7 +292,7 @@ def integrate_segment(
                 if stden > 0.0 and h * math.sqrt(stnum / stden) > 3.25:
                     nonsti = 0
                     iasti += 1
-                    if iasti == 15:
+                    if iasti == 15 and h < STIFF_H:
                         stiff_method = True
                         stats[ST_STIFF] += 1
                 else:

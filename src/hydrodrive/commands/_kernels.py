@@ -61,7 +61,7 @@ CTRL_SIZE = 5
 """Length of the ``ctrl`` array: mode, kp, ki, u_min, u_max."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def signal_value(t: float, t_ref: float, terms: np.ndarray, table: np.ndarray) -> float:
     """Value of a packed signal at time ``t`` [s], pieces chosen from ``t_ref`` [s].
 
@@ -137,7 +137,7 @@ def signal_value(t: float, t_ref: float, terms: np.ndarray, table: np.ndarray) -
     return total
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def controller_output(
     ctrl: np.ndarray, reference: float, measured: float, integral: float
 ) -> tuple[float, float]:

@@ -82,7 +82,7 @@ from hydrodrive.physics.valve import spool_command, valve_rhs
 from hydrodrive.xfactor.kernels import x_by_method
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _spool_areas(xs, P):
     """Edge areas at spool position xs (clipped to the spool stroke: the spool's stops)."""
     s = P[P_SSTROKE]
@@ -92,7 +92,7 @@ def _spool_areas(xs, P):
     )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _x_factor_at(xs, P, IP):
     """Av1, Av2 (averaged over the two edges of each pair) and X at spool position xs."""
     a_pa, a_bt, a_at, a_pb = _spool_areas(xs, P)
@@ -101,7 +101,7 @@ def _x_factor_at(xs, P, IP):
     return av1, av2, x_by_method(av1, av2, P[P_GAMMA], IP[I_XMETHOD])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _command(t, t_ref, y, terms, table, ctrl):
     """Valve voltage u [V] and the controller-integral derivative."""
     ref = signal_value(t, t_ref, terms, table)
@@ -110,7 +110,7 @@ def _command(t, t_ref, y, terms, table, ctrl):
     return controller_output(ctrl, ref, meas, y[S_IE])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _volumes(x, P):
     """Chamber volumes V1, V2 [m^3], kept positive beyond the stroke (end-stop penetration)."""
     v1 = P[P_V01] + P[P_A1] * x
@@ -119,7 +119,7 @@ def _volumes(x, P):
     return max(v1, floor), max(v2, floor)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _hydraulics(t, t_ref, y, P, IP, terms, table, ctrl):
     """Everything algebraic at (t, y): command, areas, X, pressures, flows.
 
@@ -204,7 +204,7 @@ def rhs(t, t_ref, y, P, IP, terms, table, fterms, ftable, ctrl, dy):
     dy[S_IE] = die
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def outputs(t, t_ref, y, P, IP, terms, table, ctrl, out):
     """Fill ``out`` (layout.OUTPUTS order) with the algebraic outputs at (t, y)."""
     u, die, av1, av2, X, p1, p2, ple, q1, q2, dpa, dpb, force = _hydraulics(

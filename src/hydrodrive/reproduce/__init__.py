@@ -1,0 +1,1 @@
+"""Reproduction of the source paper's tables and figures (the report of `hydrodrive reproduce`)."""

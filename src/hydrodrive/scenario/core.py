@@ -123,7 +123,7 @@ def _problems_from_validation(
         ctx = err.get("ctx") or {}
         if kind == "hd_unknown":
             for key, reason in ctx["unknown"]:
-                sub = value.get(key) if isinstance(value, dict) else None
+                sub = value.get(key, _MISSING) if isinstance(value, dict) else _MISSING
                 out.append((f"{path}.{key}" if path else key, sub, reason))
             continue
         if kind == "hd_value":

@@ -210,6 +210,9 @@ class Strict(BaseModel):
             extra = [str(k) for k in data if k not in cls.model_fields]
             if extra:
                 lines = [(k, unknown(cls._what, k, allowed)) for k in extra]
+                lines += [(n, "missing: this key is required")
+                          for n, f in cls.model_fields.items()
+                          if f.is_required() and n not in data]
                 raise PydanticCustomError(
                     "hd_unknown", "{reason}", {"reason": lines[0][1], "unknown": lines}
                 )

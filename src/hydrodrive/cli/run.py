@@ -1,0 +1,418 @@
+"""``hydrodrive run``, ``hydrodrive check`` and ``hydrodrive presets`` (issue 4).
+
+Only typer (and the standard library) is imported at module level; the scenario layer,
+numba, pandas, matplotlib and rich are imported inside the commands.
+
+Output safety of ``run``: everything is written into a fresh temporary folder beside the
+output folder (each file atomically, too) and swapped in with renames only when every file
+is complete. A failed or interrupted run removes its temporary folder and leaves an existing
+output folder exactly as it was; an existing output folder is replaced only with ``--force``.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from hydrodrive.cli import app
+
+__all__ = ["check", "presets", "run"]
+
+_FILES = {"parquet": "timeseries.parquet", "csv": "timeseries.csv", "netcdf": "timeseries.nc"}
+
+
+class SeriesFormat(StrEnum):
+    """File format of the time series written by ``run``."""
+
+    parquet = "parquet"
+    csv = "csv"
+    netcdf = "netcdf"
+
+
+class ListFormat(StrEnum):
+    """Output format of ``presets`` and ``check``."""
+
+    table = "table"
+    json = "json"
+    csv = "csv"
+
+
+_SET_HELP = (
+    'Override a scenario value, path=value (repeatable): --set supply.ps="100 bar", '
+    "--set simulation.t_end=3s, --set command.amplitude=2V. Drive fields may omit 'drive.'."
+)
+
+
+def _overrides(sets: list[str] | None, model: str | None, x_factor: str | None) -> list[str]:
+    out = list(sets or ())
+    if model is not None:
+        out.append(f"simulation.model={model}")
+    if x_factor is not None:
+        out.append(f"simulation.x_factor={x_factor}")
+    return out
+
+
+def _fs_error(what: str, path: Path, exc: OSError) -> Exception:
+    """A ParameterError for a file-system failure (the CLI prints it, exit code 2)."""
+    from hydrodrive.errors import ParameterError
+
+    reason = exc.strerror or type(exc).__name__
+    return ParameterError(what, str(path), f"{reason} ({type(exc).__name__})")
+
+
+# ------------------------------------------------------------------------------------ run
+@app.command()
+def run(
+    scenario: Annotated[Path, typer.Argument(help="Scenario file (TOML).", show_default=False)],
+    output: Annotated[Path | None, typer.Option(
+        "-o", "--output", help="Output folder [default: out/<scenario name>].",
+        show_default=False)] = None,
+    fmt: Annotated[SeriesFormat, typer.Option(
+        "--format", help="File format of the time series.")] = SeriesFormat.parquet,
+    sets: Annotated[list[str] | None, typer.Option(
+        "--set", help=_SET_HELP, show_default=False)] = None,
+    model: Annotated[str | None, typer.Option(
+        "--model", help="Shortcut for --set simulation.model=... (generalised | fundamental).",
+        show_default=False)] = None,
+    x_factor: Annotated[str | None, typer.Option(
+        "--x-factor", help="Shortcut for --set simulation.x_factor=... "
+        "(exact | quartic | quartic-exact | numerical).", show_default=False)] = None,
+    force: Annotated[bool, typer.Option(
+        "--force", help="Replace an existing output folder.")] = False,
+    quiet: Annotated[bool, typer.Option(
+        "--quiet", "-q", help="No progress bar, no summary.")] = False,
+) -> None:
+    """Simulate a scenario; write the time series, figure.png/.svg and summary.json."""
+    from hydrodrive.scenario import load_scenario
+
+    sc = load_scenario(scenario, _overrides(sets, model, x_factor))
+    out = output if output is not None else Path("out") / scenario.stem
+    tmp = _prepare(out, force)
+    written: list[str] = []
+    try:
+        with _Progress(quiet) as progress:
+            result = sc.run(progress=progress)
+        written = _write_all(tmp, result, sc, fmt.value, out)
+        _swap(tmp, out)
+    except OSError as exc:
+        _remove(tmp)
+        raise _fs_error("output", out, exc) from None
+    except BaseException:
+        _remove(tmp)
+        raise
+    if not quiet:
+        _report(result, out, written)
+
+
+def _prepare(out: Path, force: bool) -> Path:
+    """Check the output folder and create the temporary folder beside it."""
+    import tempfile
+
+    from hydrodrive.errors import ParameterError
+
+    if out.exists() or out.is_symlink():
+        if not out.is_dir() or out.is_symlink():
+            raise ParameterError("output", str(out), "exists and is not a folder; choose "
+                                 "another -o (it is never replaced, not even with --force)")
+        if not force:
+            raise ParameterError("output", str(out), "exists; use --force to replace it, or "
+                                 "choose another -o")
+    parent = out.parent
+    for ancestor in (parent, *parent.parents):
+        if ancestor.exists():
+            if not ancestor.is_dir():
+                raise ParameterError("output", str(out), f"cannot be created: {ancestor} is a "
+                                     "file, not a folder (Not a directory)")
+            break
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=parent))
+        mask = os.umask(0o022)
+        os.umask(mask)
+        os.chmod(tmp, 0o777 & ~mask)  # a normal folder, not mkdtemp's private 0o700
+        return tmp
+    except OSError as exc:
+        raise _fs_error("output", out, exc) from None
+
+
+def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path) -> list[str]:
+    """Write every output file into `tmp` (each one atomically); return their names."""
+    from hydrodrive._io import atomic_path, atomic_write_text
+
+    series = _FILES[fmt]
+    result.save(tmp / series, format=fmt)
+    fig = result.plot(tmp / "figure.png")
+    with atomic_path(tmp / "figure.svg") as p:
+        fig.savefig(p, format="svg")
+    files = [series, "figure.png", "figure.svg", "summary.json"]
+    atomic_write_text(tmp / "summary.json", _summary_json(result, sc, files, out))
+    return files
+
+
+def _summary_json(result: Any, sc: Any, files: list[str], out: Path) -> str:
+    import json
+
+    from hydrodrive import __version__
+
+    summary = result.summary()
+    resolved = sc.resolved()
+    summary.update({
+        "hydrodrive_version": __version__,
+        "scenario": resolved["scenario"],
+        "overrides": resolved["overrides"],
+        "preset": resolved["preset"],
+        "parameters": resolved["drive"],
+        "command": resolved["command"],
+        "simulation": resolved["simulation"],
+        "files": files,
+        "output": str(out),
+        "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    })
+    return json.dumps(_finite(summary), indent=2, allow_nan=False) + "\n"
+
+
+def _finite(obj: Any) -> Any:
+    """`obj` with NaN/inf replaced by None and numpy scalars by Python numbers."""
+    import math
+
+    if isinstance(obj, dict):
+        return {str(k): _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, bool) or obj is None or isinstance(obj, str):
+        return obj
+    if isinstance(obj, int):
+        return obj
+    try:
+        x = float(obj)
+    except (TypeError, ValueError):
+        return repr(obj)
+    if isinstance(obj, float) or type(obj).__module__ == "numpy":
+        return x if math.isfinite(x) else None
+    return repr(obj)
+
+
+def _swap(tmp: Path, out: Path) -> None:
+    """Move the finished `tmp` folder to `out`, replacing an old `out` by renames only."""
+    import shutil
+    import uuid
+
+    if not out.exists():
+        os.rename(tmp, out)
+        return
+    old = out.parent / f".{out.name}.old-{uuid.uuid4().hex[:8]}"
+    os.rename(out, old)
+    try:
+        os.rename(tmp, out)
+    except BaseException:
+        os.rename(old, out)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _remove(tmp: Path) -> None:
+    import shutil
+
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+class _Progress:
+    """``progress(t_done, t_end)`` callback: a rich bar on stderr once a run takes > 0.5 s."""
+
+    delay = 0.5
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.t0 = time.perf_counter()
+        self.bar: Any = None
+        self.task: Any = None
+
+    def __enter__(self) -> _Progress:
+        self.t0 = time.perf_counter()
+        return self
+
+    def __call__(self, t_done: float, t_end: float) -> None:
+        if self.quiet:
+            return
+        if self.bar is None:
+            if time.perf_counter() - self.t0 < self.delay:
+                return
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self.bar = Progress(
+                TextColumn("simulating"), BarColumn(),
+                TextColumn("{task.completed:.3g} / {task.total:.3g} s"), TimeElapsedColumn(),
+                console=Console(stderr=True), transient=True,
+            )
+            self.bar.start()
+            self.task = self.bar.add_task("sim", total=float(t_end))
+        self.bar.update(self.task, completed=float(t_done))
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def _report(result: Any, out: Path, files: list[str]) -> None:
+    s = result.summary()
+    f, st = s["final"], s["stats"]
+
+    def num(x: Any, scale: float, fmt: str) -> str:
+        return "n/a" if x is None else format(x * scale, fmt)
+
+    typer.echo(f"wrote {out}{os.sep}: " + ", ".join(files))
+    typer.echo(
+        f"{result.model} model, t = {s['t_end']:g} s: final x = {num(f['x'], 1e3, '.4g')} mm, "
+        f"v = {num(f['v'], 1e3, '.4g')} mm/s, p1 = {num(f['p1'], 1e-5, '.4g')} bar, "
+        f"p2 = {num(f['p2'], 1e-5, '.4g')} bar"
+    )
+    typer.echo(
+        f"solver {st['solver']}: {st['n_steps']} steps, {st['n_rhs']} RHS calls, "
+        f"{st['wall_time'] * 1e3:.3g} ms"
+    )
+
+
+# ---------------------------------------------------------------------------------- check
+@app.command()
+def check(
+    scenario: Annotated[Path, typer.Argument(help="Scenario file (TOML).", show_default=False)],
+    sets: Annotated[list[str] | None, typer.Option(
+        "--set", help=_SET_HELP, show_default=False)] = None,
+    model: Annotated[str | None, typer.Option(
+        "--model", help="As for run.", show_default=False)] = None,
+    x_factor: Annotated[str | None, typer.Option(
+        "--x-factor", help="As for run.", show_default=False)] = None,
+    fmt: Annotated[ListFormat, typer.Option(
+        "--format", help="table (readable), json or csv.")] = ListFormat.table,
+) -> None:
+    """Validate a scenario without running it; print the resolved drive, command, settings."""
+    from hydrodrive.scenario import load_scenario
+
+    sc = load_scenario(scenario, _overrides(sets, model, x_factor))
+    resolved = sc.resolved()
+    if fmt is ListFormat.json:
+        import json
+
+        typer.echo(json.dumps(_finite(resolved), indent=2, allow_nan=False))
+        return
+    rows = [(path, _fmt_value(d["value"]), d["unit"], "set" if d["changed"] else "")
+            for path, d in resolved["drive"].items()]
+    settings = [(f"simulation.{k}", _fmt_value(v["value"]), v["unit"], "")
+                for k, v in resolved["simulation"].items()]
+    if fmt is ListFormat.csv:
+        _csv_out(("field", "value", "unit", "changed"), rows + settings)
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    console.print(f"[bold]{scenario}[/bold]: valid (preset {resolved['preset']}"
+                  + (f", overrides: {' '.join(resolved['overrides'])}" if sc.overrides else "")
+                  + ")")
+    table = Table("field", "value", "unit", "", title="drive", title_justify="left")
+    for r in rows:
+        table.add_row(*r)
+    console.print(table)
+    console.print("[bold]command[/bold]: " + _fmt_command(resolved["command"]))
+    sim = Table("setting", "value", "unit", title="simulation", title_justify="left")
+    for r in settings:
+        sim.add_row(*r[:3])
+    console.print(sim)
+
+
+def _fmt_value(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_fmt_value(v) for v in value) + "]"
+    return "none" if value is None else str(value)
+
+
+def _fmt_command(d: dict[str, Any]) -> str:
+    kind = d.get("type")
+    if kind == "sum":
+        return " + ".join(_fmt_command(t) for t in d["terms"])
+    if kind == "scaled":
+        return f"{d['gain']:g} * ({_fmt_command(d['signal'])})"
+    if kind and kind.endswith("_control"):
+        rest = ", ".join(f"{k}={_fmt_value(v)}" for k, v in d.items()
+                         if k not in ("type", "reference"))
+        return f"{kind}({rest}) around reference {_fmt_command(d['reference'])}"
+    rest = ", ".join(f"{k}={_fmt_value(v)}" for k, v in d.items() if k != "type")
+    return f"{kind}({rest})"
+
+
+def _csv_out(header: tuple[str, ...], rows: list[tuple[Any, ...]]) -> None:
+    import csv
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    typer.echo(buf.getvalue(), nl=False)
+
+
+# -------------------------------------------------------------------------------- presets
+@app.command()
+def presets(
+    name: Annotated[str | None, typer.Argument(
+        help="A preset to show in full.", show_default=False)] = None,
+    fmt: Annotated[ListFormat, typer.Option(
+        "--format", help="table, json or csv.")] = ListFormat.table,
+) -> None:
+    """List the parameter presets, or show every value of one with unit and provenance."""
+    from hydrodrive import presets as P
+    from hydrodrive.errors import ParameterError
+    from hydrodrive.scenario.schema import unknown
+
+    available = P.names()
+    if name is None:
+        rows = []
+        for n in available:
+            d = P.get(n)
+            rows.append((n, f"{d.supply.ps / 1e5:g} bar", f"{d.gamma:.4f}",
+                         f"{d.ports.underlap * 1e6:g} um"))
+        header = ("name", "supply", "gamma", "underlap")
+        if fmt is ListFormat.json:
+            import json
+
+            typer.echo(json.dumps([dict(zip(header, r, strict=True)) for r in rows], indent=2))
+        elif fmt is ListFormat.csv:
+            _csv_out(header, rows)
+        else:
+            from rich.console import Console
+            from rich.table import Table
+
+            table = Table(*header, title="presets", title_justify="left")
+            for r in rows:
+                table.add_row(*r)
+            Console().print(table)
+        return
+    if name not in available:
+        raise ParameterError("preset", name, unknown("preset", name, available))
+    rows = P.describe(name)
+    header = ("field", "value", "unit", "source", "description")
+    if fmt is ListFormat.json:
+        import json
+
+        prov = P.provenance(name)
+        typer.echo(json.dumps(
+            [{"field": f, "value": _finite(prov[f][0]), "unit": u, "source": s,
+              "description": d} for f, _, u, s, d in rows], indent=2, allow_nan=False))
+    elif fmt is ListFormat.csv:
+        _csv_out(header, rows)
+    else:
+        from rich.console import Console
+        from rich.table import Table
+
+        table = Table(*header, title=f"preset {name}", title_justify="left")
+        for r in rows:
+            table.add_row(*r)
+        Console().print(table)

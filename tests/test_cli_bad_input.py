@@ -1,0 +1,299 @@
+"""Bad input catalogue: every case runs through the real CLI entry point.
+
+Each case ends with exit code 2, a message on stderr naming what is wrong and what is
+allowed, no traceback, and a pre-existing output folder left byte-identical (every case runs
+``hydrodrive run ... -o OUT --force`` against an OUT holding a good file, unless it tests
+the output folder itself). Most cases call :func:`hydrodrive.cli.main` in-process (fast);
+a handful go through ``python -m hydrodrive`` in a subprocess.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+from hydrodrive.cli import main
+
+BASE = """\
+[drive]
+preset = "moog76-102"
+
+[command]
+type = "square"
+amplitude = "5 V"
+frequency = "0.5 Hz"
+
+[simulation]
+t_end = "0.05 s"
+output_dt = "1 ms"
+"""
+
+GOOD = b"a good result from an earlier run\n"
+
+
+def edit(old: str, new: str) -> str:
+    """BASE with one exact substring replaced (the substring must be there)."""
+    assert old in BASE, old
+    return BASE.replace(old, new, 1)
+
+
+def add(section: str) -> str:
+    """BASE with a TOML fragment appended."""
+    return BASE + "\n" + section + "\n"
+
+
+TABLE = """\
+[command]
+type = "table"
+csv = "cmd.csv"
+[simulation]
+t_end = "0.05 s"
+"""
+
+
+@dataclass
+class Case:
+    id: str
+    toml: str | None = BASE
+    args: list[str] = field(default_factory=list)
+    expect: tuple[str, ...] = ()
+    files: dict[str, str] = field(default_factory=dict)
+    cmd: str = "run"  # "run" (with -o OUT --force) or "check"
+    scenario: str = "scenario.toml"
+
+
+CASES = [
+    Case("missing-file", toml=None, expect=("scenario", "nope.toml", "file not found"),
+         scenario="nope.toml"),
+    Case("scenario-is-a-folder", toml=None, scenario=".", expect=("is a folder",)),
+    Case("malformed-toml", toml="[drive\npreset = 1\n", expect=("is not valid TOML",)),
+    Case("unknown-key", toml=add('[drive.supply]\npss = "70 bar"'),
+         expect=("drive.supply.pss", "did you mean 'ps'?", "allowed: ps, pt")),
+    Case("unknown-top-level-table", toml=BASE.replace("[simulation]", "[simulaton]"),
+         expect=("simulaton", "did you mean 'simulation'?", "simulation: missing")),
+    Case("unknown-command-key", toml=edit('amplitude = "5 V"', 'amplitud = "5 V"'),
+         expect=("command.amplitud", "did you mean 'amplitude'?", "command.amplitude: missing")),
+    Case("wrong-dimension", toml=add('[drive.supply]\nps = "70 kg"'),
+         expect=('drive.supply.ps = "70 kg": expected a pressure (e.g. "70 bar", Pa), got mass',)),
+    Case("unknown-unit", toml=add('[drive.supply]\nps = "70 barr"'),
+         expect=("drive.supply.ps", "unknown unit 'barr'", "expected a pressure")),
+    Case("no-number", toml=add('[drive.supply]\nps = "bar"'),
+         expect=("drive.supply.ps", "must start with a number")),
+    Case("decimal-comma", toml=add('[drive.supply]\nps = "1,5 bar"'),
+         expect=("drive.supply.ps", "decimal point")),
+    Case("nan-quantity", toml=add('[drive.supply]\nps = "nan bar"'),
+         expect=("drive.supply.ps", "must start with a number")),
+    Case("negative-area", toml=add('[drive.cylinder]\na1 = "-11.43 cm^2"'),
+         expect=('drive.cylinder.a1 = "-11.43 cm^2"', "must be > 0")),
+    Case("zero-area", toml=add("[drive.cylinder]\na2 = 0"),
+         expect=("drive.cylinder.a2 = 0", "must be > 0")),
+    Case("stroke-zero", toml=add('[drive.cylinder]\nstroke = "0 mm"'),
+         expect=("drive.cylinder.stroke", "must be > 0")),
+    Case("dead-volume-negative", toml=add('[drive.cylinder]\nv01 = "-1 cm^3"'),
+         expect=("drive.cylinder.v01", "must be >= 0")),
+    Case("supply-below-tank", toml=add('[drive.supply]\nps = "5 bar"\npt = "10 bar"'),
+         expect=("drive.supply.ps", "must be > supply.pt")),
+    Case("t_end-zero", toml=edit('t_end = "0.05 s"', 't_end = "0 s"'),
+         expect=("simulation.t_end", "must be > 0 s")),
+    Case("unknown-model", toml=add("").replace("[simulation]", '[simulation]\nmodel = "generalized"'),
+         expect=("simulation.model", "did you mean 'generalised'?", "fundamental")),
+    Case("unknown-x-factor", args=["--x-factor", "quartik"],
+         expect=("simulation.x_factor", "did you mean 'quartic'?", "numerical", "(from --set)")),
+    Case("unknown-preset", toml=edit('preset = "moog76-102"', 'preset = "moog76"'),
+         expect=("drive.preset", "did you mean 'moog76-102'?")),
+    Case("unknown-command-type", toml=edit('type = "square"', 'type = "squar"'),
+         expect=("command.type", "did you mean 'square'?", "position_control")),
+    Case("missing-command-type", toml=edit('type = "square"\n', ""),
+         expect=("command.type", "missing", "sawtooth")),
+    Case("frequency-zero", toml=edit('frequency = "0.5 Hz"', 'frequency = "0 Hz"'),
+         expect=("command.frequency", "must be > 0 Hz")),
+    Case("frequency-negative", toml=edit('frequency = "0.5 Hz"', "frequency = -2"),
+         expect=("command.frequency = -2", "must be > 0 Hz")),
+    Case("csv-nan", toml=TABLE, files={"cmd.csv": "t,u\n0,0\n0.01,nan\n0.02,1\n"},
+         expect=("command.csv", "finite", "line 3")),
+    Case("csv-unsorted", toml=TABLE, files={"cmd.csv": "t,u\n0,0\n0.02,1\n0.01,1\n"},
+         expect=("command.csv", "strictly increasing", "line 4")),
+    Case("csv-missing-column", toml=TABLE.replace('csv = "cmd.csv"',
+                                                  'csv = "cmd.csv"\ntime_column = "time"'),
+         files={"cmd.csv": "t,u\n0,0\n0.02,1\n"}, expect=("command.csv", "'time'", "columns")),
+    Case("csv-missing-file", toml=TABLE, expect=("command.csv", "file not found")),
+    Case("csv-bad-time-unit", toml=TABLE.replace('csv = "cmd.csv"',
+                                                 'csv = "cmd.csv"\ntime_unit = "mm"'),
+         files={"cmd.csv": "t,u\n0,0\n0.02,1\n"},
+         expect=("command.time_unit", "expected a time", "got length")),
+    Case("table-csv-and-inline", toml=TABLE.replace('csv = "cmd.csv"',
+                                                    'csv = "cmd.csv"\nt = [0, 1]\nvalues = [0, 1]'),
+         expect=("command.csv", "not both")),
+    Case("table-length-mismatch", toml=TABLE.replace('csv = "cmd.csv"',
+                                                     't = [0, 1, 2]\nvalues = [0, 1]'),
+         expect=("command.values", "must match")),
+    Case("set-no-equals", args=["--set", "supply.ps"],
+         expect=("--set", "expected path=value", 'supply.ps="100 bar"')),
+    Case("set-empty-value", args=["--set", "supply.ps="], expect=("--set", "path=value")),
+    Case("set-unknown-field", args=["--set", "supply.pss=100 bar"],
+         expect=("drive.supply.pss", "did you mean 'ps'?", "(from --set)")),
+    Case("set-unknown-root", args=["--set", "suply.ps=100 bar"],
+         expect=("--set", "did you mean 'supply'?")),
+    Case("set-into-a-value", args=["--set", "command.amplitude.x=1"],
+         expect=("--set", "command.amplitude is a string, not a table")),
+    Case("set-wrong-dimension", args=["--set", "supply.ps=3 s"],
+         expect=('drive.supply.ps = "3 s"', "expected a pressure", "got time", "(from --set)")),
+    Case("table-for-number", toml=add("[drive.supply]\nps = { value = 1 }"),
+         expect=("drive.supply.ps = {value = 1}", "got a table")),
+    Case("number-for-table", toml="command = 5\n[simulation]\nt_end = 1\n",
+         expect=("command = 5", "expected a table")),
+    Case("boolean-for-number", toml=add("[drive.load]\nmass = true"),
+         expect=("drive.load.mass = true", "expected a mass", "got a boolean")),
+    Case("rtol-zero", toml=edit('output_dt = "1 ms"', "rtol = 0"),
+         expect=("simulation.rtol = 0", "must be > 0")),
+    Case("rtol-too-large", toml=edit('output_dt = "1 ms"', "rtol = 0.5"),
+         expect=("simulation.rtol = 0.5", "must be <= 0.1")),
+    Case("output_dt-longer-than-t_end", toml=edit('output_dt = "1 ms"', 'output_dt = "1 s"'),
+         expect=('simulation.output_dt = "1 s"', "must be <= t_end")),
+    Case("missing-t_end", toml=edit('t_end = "0.05 s"\n', ""),
+         expect=("simulation.t_end", "missing")),
+    Case("missing-command", toml='[simulation]\nt_end = "1 s"\n',
+         expect=("command", "missing", "required")),
+    Case("controller-negative-gain",
+         toml='[command]\ntype = "position_control"\nkp = "-5 V/m"\nreference = "0.1 m"\n'
+              '[simulation]\nt_end = "0.05 s"\n',
+         expect=("command.kp", "must be >= 0")),
+    Case("controller-reference-wrong-unit",
+         toml='[command]\ntype = "position_control"\nkp = "500 V/m"\nreference = "5 V"\n'
+              '[simulation]\nt_end = "0.05 s"\n',
+         expect=("command.reference", "expected a length", "got voltage")),
+    Case("max-steps-exceeded", toml=edit('output_dt = "1 ms"', "max_steps = 5"),
+         expect=("max_steps",)),
+    Case("wall-time-exceeded", toml=edit('output_dt = "1 ms"', 'max_wall_time = "1 ns"'),
+         expect=("wall-time limit",)),
+    Case("bad-format", args=["--format", "xls"], expect=("xls", "parquet", "netcdf")),
+    Case("check-bad-input", cmd="check", toml=add('[drive.supply]\nps = "70 kg"'),
+         expect=("drive.supply.ps", "got mass")),
+]
+
+
+def _setup(tmp_path: Path, case: Case) -> tuple[Path, list[str]]:
+    if case.toml is not None:
+        (tmp_path / case.scenario).write_text(case.toml, encoding="utf-8")
+    for name, text in case.files.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    out = tmp_path / "OUT"
+    out.mkdir()
+    (out / "keep.txt").write_bytes(GOOD)
+    scen = str(tmp_path / case.scenario)
+    if case.cmd == "check":
+        return out, ["check", scen, *case.args]
+    return out, ["run", scen, "-o", str(out), "--force", "-q", *case.args]
+
+
+def _run_main(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as info:
+        main(args)
+    captured = capsys.readouterr()
+    code = info.value.code
+    return (0 if code is None else int(code)), captured.out, captured.err
+
+
+def _assert_untouched(out: Path) -> None:
+    assert sorted(os.listdir(out)) == ["keep.txt"]
+    assert (out / "keep.txt").read_bytes() == GOOD
+    leftovers = [p for p in os.listdir(out.parent) if p.startswith(".OUT.")]
+    assert leftovers == [], leftovers
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def test_bad_input_in_process(case: Case, tmp_path: Path, capsys) -> None:
+    out, args = _setup(tmp_path, case)
+    code, stdout, stderr = _run_main(args, capsys)
+    assert code == 2, (stdout, stderr)
+    assert "Traceback" not in stderr
+    for fragment in case.expect:
+        assert fragment in stderr, f"{fragment!r} not in:\n{stderr}"
+    _assert_untouched(out)
+
+
+def test_catalogue_is_large_enough() -> None:
+    assert len(CASES) >= 30
+    assert len({c.id for c in CASES}) == len(CASES)
+
+
+# ------------------------------------------------------------------ output folder cases
+def test_existing_output_without_force(tmp_path: Path, capsys) -> None:
+    (tmp_path / "s.toml").write_text(BASE)
+    out = tmp_path / "OUT"
+    out.mkdir()
+    (out / "keep.txt").write_bytes(GOOD)
+    code, _, err = _run_main(["run", str(tmp_path / "s.toml"), "-o", str(out), "-q"], capsys)
+    assert code == 2
+    assert "exists" in err and "--force" in err
+    _assert_untouched(out)
+
+
+def test_output_is_a_file_even_with_force(tmp_path: Path, capsys) -> None:
+    (tmp_path / "s.toml").write_text(BASE)
+    out = tmp_path / "OUT"
+    out.write_bytes(GOOD)
+    code, _, err = _run_main(
+        ["run", str(tmp_path / "s.toml"), "-o", str(out), "--force", "-q"], capsys)
+    assert code == 2
+    assert "not a folder" in err
+    assert out.read_bytes() == GOOD
+
+
+def test_unwritable_output_folder(tmp_path: Path, capsys) -> None:
+    # a regular file as the parent: refused even for root (chmod would not stop root)
+    (tmp_path / "s.toml").write_text(BASE)
+    blocker = tmp_path / "blocker"
+    blocker.write_bytes(GOOD)
+    code, _, err = _run_main(
+        ["run", str(tmp_path / "s.toml"), "-o", str(blocker / "OUT"), "-q"], capsys)
+    assert code == 2
+    assert "error: output" in err and "Not a directory" in err
+    assert "Traceback" not in err
+    assert blocker.read_bytes() == GOOD
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0,
+                    reason="permission bits do not stop root")
+def test_read_only_parent(tmp_path: Path, capsys) -> None:
+    (tmp_path / "s.toml").write_text(BASE)
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        code, _, err = _run_main(
+            ["run", str(tmp_path / "s.toml"), "-o", str(ro / "OUT"), "-q"], capsys)
+    finally:
+        ro.chmod(0o700)
+    assert code == 2 and "Permission denied" in err
+
+
+def test_failed_simulation_leaves_no_new_folder(tmp_path: Path, capsys) -> None:
+    (tmp_path / "s.toml").write_text(edit('output_dt = "1 ms"', "max_steps = 5"))
+    out = tmp_path / "NEW"
+    code, _, err = _run_main(["run", str(tmp_path / "s.toml"), "-o", str(out), "-q"], capsys)
+    assert code == 2 and "max_steps" in err
+    assert not out.exists()
+    assert os.listdir(tmp_path) == ["s.toml"]
+
+
+# -------------------------------------------------------------------------- subprocesses
+SUBPROCESS = ["missing-file", "wrong-dimension", "max-steps-exceeded", "bad-format",
+              "set-unknown-field"]
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c.id in SUBPROCESS], ids=SUBPROCESS)
+def test_bad_input_subprocess(case: Case, tmp_path: Path) -> None:
+    out, args = _setup(tmp_path, case)
+    proc = subprocess.run([sys.executable, "-m", "hydrodrive", *args], capture_output=True,
+                          text=True, timeout=300, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    for fragment in case.expect:
+        assert fragment in proc.stderr, f"{fragment!r} not in:\n{proc.stderr}"
+    _assert_untouched(out)

@@ -41,13 +41,19 @@ def _register() -> None:
     # One line per command module; each module adds its commands to `app`.
     from hydrodrive.cli import xfactor as _xfactor  # noqa: F401  (issue 2)
     from hydrodrive.cli import bench as _bench  # noqa: F401  (issues 2, 3)
+    from hydrodrive.cli import run as _run  # noqa: F401  (issue 4)
 
 
 _register()
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Entry point of the console script: bad input -> message on stderr, exit code 2."""
+    """Entry point of the console script: bad input -> message on stderr, exit code 2.
+
+    ParameterError, SimulationError and file-system errors (OSError) print ``error: ...``
+    on stderr and exit with code 2, without a traceback; Ctrl-C prints one line and exits
+    with code 130.
+    """
     from hydrodrive.errors import ParameterError, SimulationError
 
     try:
@@ -55,3 +61,13 @@ def main(argv: list[str] | None = None) -> None:
     except (ParameterError, SimulationError) as exc:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
+    except OSError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        typer.echo("interrupted (Ctrl-C)", err=True)
+        sys.exit(130)
+    except SystemExit as exc:
+        if exc.code == 130:  # typer turns Ctrl-C inside a command into exit code 130
+            typer.echo("interrupted (Ctrl-C)", err=True)
+        raise

@@ -100,7 +100,7 @@ CASES = [
          expect=("drive.supply.ps", "must be > supply.pt")),
     Case("t_end-zero", toml=edit('t_end = "0.05 s"', 't_end = "0 s"'),
          expect=("simulation.t_end", "must be > 0 s")),
-    Case("unknown-model", toml=add("").replace("[simulation]", '[simulation]\nmodel = "generalized"'),
+    Case("unknown-model", toml=edit("[simulation]", '[simulation]\nmodel = "generalized"'),
          expect=("simulation.model", "did you mean 'generalised'?", "fundamental")),
     Case("unknown-x-factor", args=["--x-factor", "quartik"],
          expect=("simulation.x_factor", "did you mean 'quartic'?", "numerical", "(from --set)")),

@@ -47,6 +47,8 @@ RATE_UNITS = {"V": "V/s", "m": "m/s", "m/s": "m/s^2", "N": "N/s"}
 def did_you_mean(word: str, allowed: list[str] | tuple[str, ...]) -> str:
     """``" (did you mean 'ps'?)"`` for the closest of `allowed`, or ``""``."""
     close = difflib.get_close_matches(str(word), list(allowed), n=1, cutoff=0.6)
+    if not close and len(str(word)) >= 3:
+        close = [a for a in allowed if a.startswith(str(word))][:1]
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 

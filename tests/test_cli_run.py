@@ -1,0 +1,316 @@
+"""End-to-end tests of ``hydrodrive run``, ``check`` and ``presets`` on the example scenarios.
+
+Runs are shortened with ``--set simulation.t_end=0.2s`` to keep CI fast.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hydrodrive import commands, presets
+from hydrodrive.cli import main
+from hydrodrive.params import UNITS
+from hydrodrive.scenario import load_scenario
+from hydrodrive.simulation import simulate
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+NAMES = ["square", "sawtooth", "underlap_sine", "velocity_90mms", "position_control", "table"]
+SHORT = ["--set", "simulation.t_end=0.2s"]
+
+
+def cli(args: list[str], capsys) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as info:
+        main([str(a) for a in args])
+    out = capsys.readouterr()
+    code = info.value.code
+    return (0 if code is None else int(code)), out.out, out.err
+
+
+def test_every_example_is_here() -> None:
+    assert sorted(p.stem for p in EXAMPLES.glob("*.toml")) == sorted(NAMES)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_run_example(name: str, tmp_path: Path, capsys) -> None:
+    out = tmp_path / name
+    code, stdout, err = cli(["run", EXAMPLES / f"{name}.toml", "-o", out, *SHORT], capsys)
+    assert code == 0, err
+    assert f"wrote {out}" in stdout
+    assert sorted(os.listdir(out)) == ["figure.png", "figure.svg", "summary.json",
+                                       "timeseries.parquet"]
+    assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []
+
+    df = pd.read_parquet(out / "timeseries.parquet")
+    assert {"t", "u", "xs", "X", "x", "v", "p1", "p2", "ple"} <= set(df.columns)
+    assert df["t"].iloc[-1] == pytest.approx(0.2)
+    assert np.all(np.isfinite(df["x"]))
+
+    assert (out / "figure.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "<svg" in (out / "figure.svg").read_text(encoding="utf-8")
+
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["hydrodrive_version"]
+    assert summary["scenario"] == str(EXAMPLES / f"{name}.toml")
+    assert summary["overrides"] == ["simulation.t_end=0.2s"]
+    assert summary["t_end"] == pytest.approx(0.2)
+    assert summary["simulation"]["t_end"] == {"value": 0.2, "unit": "s"}
+    assert summary["final"]["x"] == pytest.approx(df["x"].iloc[-1])
+    assert summary["stats"]["success"] is True and summary["stats"]["n_steps"] > 0
+    assert set(summary["peaks"]) >= {"max_abs_v", "max_p1", "min_pressure"}
+    assert set(summary["parameters"]) == set(UNITS)
+    assert summary["parameters"]["supply.ps"]["unit"] == "Pa"
+    assert summary["files"] == ["timeseries.parquet", "figure.png", "figure.svg",
+                                "summary.json"]
+
+
+def test_summary_equals_the_api(tmp_path: Path, capsys) -> None:
+    """The CLI's final state is what simulate() gives for the same drive and command."""
+    out = tmp_path / "sq"
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", out, "-q", *SHORT], capsys)
+    assert code == 0, err
+    summary = json.loads((out / "summary.json").read_text())
+    ref = simulate(presets.get("moog76-102"), commands.square(5.0, 0.5), 0.2,
+                   model="generalised", x_factor="exact", rtol=1e-6, output_dt=1e-3,
+                   max_wall_time=60.0)
+    for key in ("x", "v", "p1", "p2", "ple"):
+        assert summary["final"][key] == pytest.approx(float(getattr(ref, key)[-1]), rel=1e-9,
+                                                      abs=1e-12), key
+    assert summary["stats"]["n_steps"] == ref.stats.n_steps
+
+
+def test_velocity_example_reaches_90_mm_per_s(tmp_path: Path, capsys) -> None:
+    """The comment in velocity_90mms.toml: the 4.8 V step settles at about 90 mm/s."""
+    out = tmp_path / "v90"
+    code, _, err = cli(["run", EXAMPLES / "velocity_90mms.toml", "-o", out, "-q"], capsys)
+    assert code == 0, err
+    v = json.loads((out / "summary.json").read_text())["final"]["v"]
+    assert v == pytest.approx(0.090, rel=0.01)
+
+
+def test_force_overwrites(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "o"
+    scen = EXAMPLES / "square.toml"
+    assert cli(["run", scen, "-o", out, "-q", *SHORT], capsys)[0] == 0
+    first = json.loads((out / "summary.json").read_text())
+    code, _, err = cli(["run", scen, "-o", out, "-q"], capsys)
+    assert code == 2 and "--force" in err
+    assert json.loads((out / "summary.json").read_text()) == first
+    code, _, err = cli(["run", scen, "-o", out, "-q", "--force", "--set",
+                        "simulation.t_end=0.1 s"], capsys)
+    assert code == 0, err
+    assert json.loads((out / "summary.json").read_text())["t_end"] == pytest.approx(0.1)
+    assert sorted(os.listdir(tmp_path)) == ["o"]
+
+
+def test_format_csv(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "c"
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", out, "-q", "--format", "csv",
+                        *SHORT], capsys)
+    assert code == 0, err
+    df = pd.read_csv(out / "timeseries.csv")
+    assert "t[s]" in df.columns and "p1[Pa]" in df.columns
+    summary = json.loads((out / "summary.json").read_text())
+    assert df["x[m]"].iloc[-1] == pytest.approx(summary["final"]["x"], rel=1e-12)
+    assert "timeseries.csv" in summary["files"]
+
+
+def test_format_netcdf(tmp_path: Path, capsys) -> None:
+    xr = pytest.importorskip("xarray")
+    out = tmp_path / "n"
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", out, "-q", "--format",
+                        "netcdf", *SHORT], capsys)
+    assert code == 0, err
+    with xr.open_dataset(out / "timeseries.nc", engine="h5netcdf") as ds:
+        assert ds["p1"].attrs["units"] == "Pa"
+        x_end = float(ds["x"].values[-1])
+    summary = json.loads((out / "summary.json").read_text())
+    assert x_end == pytest.approx(summary["final"]["x"], rel=1e-12)
+
+
+def test_model_shortcut_and_set(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "f"
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", out, "-q", "--model",
+                        "fundamental", "--set", 'supply.ps="100 bar"', *SHORT], capsys)
+    assert code == 0, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["model"] == "fundamental"
+    assert summary["parameters"]["supply.ps"] == {"value": 1e7, "unit": "Pa", "changed": True}
+    assert "simulation.model=fundamental" in summary["overrides"]
+
+
+def test_quiet_prints_nothing(tmp_path: Path, capsys) -> None:
+    code, stdout, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "q", "-q",
+                             *SHORT], capsys)
+    assert code == 0 and stdout == "" and err == ""
+
+
+def test_default_output_folder(tmp_path: Path, capsys, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-q", *SHORT], capsys)
+    assert code == 0, err
+    assert (tmp_path / "out" / "square" / "summary.json").exists()
+
+
+def test_interrupt_leaves_output_alone(tmp_path: Path, capsys, monkeypatch) -> None:
+    """Ctrl-C during the run: exit 130, one line, the old output untouched, no temp folder."""
+    from hydrodrive.scenario import Scenario
+
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "keep.txt").write_text("good")
+
+    def interrupted(self, progress=False):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(Scenario, "run", interrupted)
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", out, "--force", "-q"], capsys)
+    assert code == 130
+    assert "interrupted" in err and "Traceback" not in err
+    assert os.listdir(out) == ["keep.txt"] and (out / "keep.txt").read_text() == "good"
+    assert sorted(os.listdir(tmp_path)) == ["o"]
+
+
+def test_failure_while_writing_keeps_old_output(tmp_path: Path, capsys, monkeypatch) -> None:
+    """A write that fails half-way (disk full) leaves the old folder as it was."""
+    from hydrodrive.result import Result
+
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "keep.txt").write_text("good")
+
+    def full(self, path=None, **kw):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Result, "plot", full)
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", out, "--force", "-q",
+                        *SHORT], capsys)
+    assert code == 2
+    assert "No space left on device" in err
+    assert os.listdir(out) == ["keep.txt"]
+    assert sorted(os.listdir(tmp_path)) == ["o"]
+
+
+def test_progress_bar_for_slow_runs(tmp_path: Path, capsys, monkeypatch) -> None:
+    """The bar appears only once a run takes longer than its delay."""
+    from hydrodrive.cli import run as run_module
+
+    calls = []
+    monkeypatch.setattr(run_module._Progress, "delay", 0.0)
+    original = run_module._Progress.__call__
+
+    def spy(self, t_done, t_end):
+        calls.append(t_done)
+        original(self, t_done, t_end)
+
+    monkeypatch.setattr(run_module._Progress, "__call__", spy)
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "p", *SHORT], capsys)
+    assert code == 0, err
+    assert len(calls) > 5 and calls[-1] == pytest.approx(0.2)
+
+
+# ---------------------------------------------------------------------------------- check
+def test_check_table(capsys) -> None:
+    code, stdout, _ = cli(["check", EXAMPLES / "underlap_sine.toml"], capsys)
+    assert code == 0
+    assert "valid" in stdout and "moog76-102" in stdout
+    assert "ports.underlap" in stdout and "5.08e-05" in stdout
+    assert "sine(" in stdout
+
+
+def test_check_json_with_overrides(capsys) -> None:
+    code, stdout, _ = cli(["check", EXAMPLES / "square.toml", "--format", "json", "--set",
+                           'supply.ps="100 bar"', "--set", "drive.cylinder.a1=10 cm^2",
+                           "--x-factor", "numerical"], capsys)
+    assert code == 0
+    d = json.loads(stdout)
+    assert d["drive"]["supply.ps"]["value"] == pytest.approx(1e7)
+    assert d["drive"]["cylinder.a1"] == {"value": pytest.approx(1e-3), "unit": "m^2",
+                                         "changed": True}
+    assert d["simulation"]["x_factor"]["value"] == "numerical"
+    assert d["command"] == {"type": "square", "amplitude": 5.0, "frequency": 0.5,
+                            "offset": 0.0}
+
+
+def test_check_csv(capsys) -> None:
+    code, stdout, _ = cli(["check", EXAMPLES / "position_control.toml", "--format", "csv"],
+                          capsys)
+    assert code == 0
+    lines = stdout.splitlines()
+    assert lines[0] == "field,value,unit,changed"
+    assert "simulation.t_end,1,s," in lines
+
+
+def test_check_does_not_simulate(capsys, monkeypatch) -> None:
+    import hydrodrive.simulation as sim
+
+    def boom(*a, **k):
+        raise AssertionError("check must not simulate")
+
+    monkeypatch.setattr(sim, "simulate", boom)
+    assert cli(["check", EXAMPLES / "square.toml"], capsys)[0] == 0
+
+
+# -------------------------------------------------------------------------------- presets
+def test_presets_list(capsys) -> None:
+    code, stdout, _ = cli(["presets"], capsys)
+    assert code == 0 and "moog76-102" in stdout
+    code, stdout, _ = cli(["presets", "--format", "json"], capsys)
+    assert json.loads(stdout)[0]["name"] == "moog76-102"
+
+
+def test_presets_show_json(capsys) -> None:
+    code, stdout, _ = cli(["presets", "moog76-102", "--format", "json"], capsys)
+    assert code == 0
+    rows = {r["field"]: r for r in json.loads(stdout)}
+    assert rows["cylinder.a1"]["value"] == pytest.approx(11.43e-4)
+    assert rows["cylinder.a1"]["unit"] == "m^2" and rows["cylinder.a1"]["source"] == "paper"
+    assert rows["supply.ps"]["source"] == "paper"
+    assert rows["valve.tau"]["source"].startswith("assumed: ")
+    for f, r in rows.items():
+        assert r["unit"] == UNITS[f]
+
+
+def test_presets_show_table_and_csv(capsys) -> None:
+    code, stdout, _ = cli(["presets", "moog76-102"], capsys)
+    assert code == 0
+    assert "cylinder.a1" in stdout and "paper" in stdout and "m^2" in stdout
+    code, stdout, _ = cli(["presets", "moog76-102", "--format", "csv"], capsys)
+    assert stdout.splitlines()[0] == "field,value,unit,source,description"
+
+
+def test_presets_unknown(capsys) -> None:
+    code, _, err = cli(["presets", "moog"], capsys)
+    assert code == 2 and "did you mean 'moog76-102'?" in err
+
+
+# ---------------------------------------------------------------- examples vs the paper
+def test_sawtooth_example_share_of_underlap() -> None:
+    """2.31 % of the spool travel inside the underlap: u / (amplitude * ka * ks)."""
+    sc = load_scenario(EXAMPLES / "sawtooth.toml")
+    spool_amplitude = sc.command.amplitude * sc.drive.valve.gain
+    assert sc.drive.ports.underlap / spool_amplitude == pytest.approx(0.0231, abs=5e-5)
+
+
+def test_underlap_sine_example_stays_inside() -> None:
+    """Underlap = 20 % of the spool stroke; the commanded spool sine stays inside it."""
+    sc = load_scenario(EXAMPLES / "underlap_sine.toml")
+    u = sc.drive.ports.underlap
+    assert u == pytest.approx(0.2 * sc.drive.valve.stroke)
+    assert sc.command.amplitude * sc.drive.valve.gain < u
+    res = sc.run()
+    assert np.max(np.abs(res.xs)) < u
+    assert np.all((res.X > 1.0) & (res.X < sc.drive.gamma ** 2))
+
+
+def test_position_control_example_settles() -> None:
+    sc = load_scenario(EXAMPLES / "position_control.toml")
+    res = sc.run()
+    assert res.x[-1] == pytest.approx(0.175, abs=2e-4)
+    assert math.isclose(res.t[-1], 1.0)

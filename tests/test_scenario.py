@@ -1,0 +1,301 @@
+"""The scenario layer: quantities with units, the schema, overrides, building the objects."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from hydrodrive import commands as c
+from hydrodrive import presets
+from hydrodrive.errors import ParameterError
+from hydrodrive.params import UNITS
+from hydrodrive.scenario import (
+    ScenarioError,
+    apply_overrides,
+    load_scenario,
+    loads_scenario,
+    parse_override,
+    parse_quantity,
+)
+from hydrodrive.scenario.units import KINDS
+
+SIM = '[simulation]\nt_end = "1 s"\n'
+STEP = '[command]\ntype = "step"\nlevel = "2 V"\n'
+
+
+def scen(text: str, overrides=(), **kw):
+    return loads_scenario(text, overrides, **kw)
+
+
+# ---------------------------------------------------------------------------- quantities
+@pytest.mark.parametrize(
+    ("text", "unit", "si"),
+    [
+        ("70 bar", "Pa", 70e5),
+        ("11.43 cm^2", "m^2", 11.43e-4),
+        ("11.43 cm²", "m^2", 11.43e-4),
+        ("4.5 um", "m", 4.5e-6),
+        ("4.5 µm", "m", 4.5e-6),
+        ("6 L/min", "m^3/s", 1e-4),
+        ("90 mm/s", "m/s", 0.09),
+        ("5 ms", "s", 5e-3),
+        ("20 kg", "kg", 20.0),
+        ("0.5 Hz", "Hz", 0.5),
+        ("5 V", "V", 5.0),
+        ("4 mA/V", "A/V", 4e-3),
+        ("6.35 mm/A", "m/A", 6.35e-3),
+        ("32 cSt", "m^2/s", 32e-6),
+        ("1 kN*s/m", "N*s/m", 1000.0),
+        ("1e-13 m^3/(s*Pa)", "m^3/(s*Pa)", 1e-13),
+        ("20 %", "-", 0.2),
+        ("0.61", "-", 0.61),
+        ("1e5", "Pa", 1e5),
+        (7e6, "Pa", 7e6),
+        (3, "m", 3.0),
+        ("90 deg", "rad", math.pi / 2),
+        ("100 Hz", "rad/s", 2 * math.pi * 100),  # cycles per second for an angular field
+        ("628 rad/s", "rad/s", 628.0),
+        ("6.283185307179586 rad/s", "Hz", 1.0),  # angle units divided by 2 pi for Hz
+        ("60 rpm", "Hz", 1.0),
+        ("1 psi", "Pa", 6894.757293168361),
+    ],
+)
+def test_parse_quantity(text, unit, si) -> None:
+    assert parse_quantity(text, unit, "f") == pytest.approx(si, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("text", "unit", "fragment"),
+    [
+        ("70 kg", "Pa", 'f = "70 kg": expected a pressure (e.g. "70 bar", Pa), got mass'),
+        ("3 V", "Pa", "got voltage"),
+        ("70 barr", "Pa", "unknown unit 'barr'"),
+        ("bar", "Pa", "must start with a number"),
+        ("1,5 bar", "Pa", "decimal point"),
+        ("", "Pa", "empty string"),
+        ("nan", "Pa", "must start with a number"),
+        (float("inf"), "Pa", "must be finite"),
+        ("1e999 Pa", "Pa", "must be finite"),
+        (True, "Pa", "got a boolean"),
+        ([1], "Pa", "got an array"),
+        ({"a": 1}, "Pa", "got a table"),
+        ("2 (", "Pa", "cannot parse"),
+        ("5 m", "-", "expected a dimensionless number"),
+        ("100 degC", "Pa", "expected a pressure"),
+    ],
+)
+def test_parse_quantity_errors(text, unit, fragment) -> None:
+    with pytest.raises(ParameterError) as info:
+        parse_quantity(text, unit, "f")
+    assert fragment in str(info.value)
+    assert info.value.field == "f"
+
+
+def test_every_params_unit_has_a_kind_and_is_readable_by_pint() -> None:
+    from hydrodrive.scenario.units import registry
+
+    for path, unit in UNITS.items():
+        assert unit in KINDS, path
+        if unit != "-":
+            registry().Quantity(1.0, unit)
+    assert parse_quantity("1 bar", "Pa", "x") == 1e5
+
+
+@given(st.floats(min_value=-1e6, max_value=1e6, allow_nan=False),
+       st.sampled_from([("bar", "Pa", 1e5), ("mm", "m", 1e-3), ("L/min", "m^3/s", 1e-3 / 60),
+                        ("ms", "s", 1e-3), ("kN", "N", 1e3), ("cm^2", "m^2", 1e-4)]))
+def test_parse_quantity_scales(x, unit_info) -> None:
+    name, si_unit, factor = unit_info
+    assert parse_quantity(f"{x!r} {name}", si_unit, "f") == pytest.approx(x * factor,
+                                                                          rel=1e-12, abs=1e-300)
+
+
+def test_bare_numbers_do_not_need_pint(monkeypatch) -> None:
+    import hydrodrive.scenario.units as u
+
+    monkeypatch.setattr(u, "_REGISTRY", None)
+    monkeypatch.setattr(u, "registry", lambda: pytest.fail("pint was loaded"))
+    assert parse_quantity("1e5", "Pa", "f") == 1e5
+    assert parse_quantity(2, "m", "f") == 2.0
+
+
+# ------------------------------------------------------------------------------ overrides
+@pytest.mark.parametrize(
+    ("text", "path", "value"),
+    [
+        ("supply.ps=100 bar", ["drive", "supply", "ps"], "100 bar"),
+        ('drive.supply.ps="100 bar"', ["drive", "supply", "ps"], "100 bar"),
+        ("simulation.t_end=3 s", ["simulation", "t_end"], "3 s"),
+        ("command.amplitude=2 V", ["command", "amplitude"], "2 V"),
+        ("simulation.rtol=1e-8", ["simulation", "rtol"], 1e-8),
+        ("preset=moog76-102", ["drive", "preset"], "moog76-102"),
+        ("command.terms.1.level=1 V", ["command", "terms", 1, "level"], "1 V"),
+        ("ports.laps=[1e-6, 2e-6, 3e-6, 4e-6]", ["drive", "ports", "laps"],
+         [1e-6, 2e-6, 3e-6, 4e-6]),
+        (" supply.ps = 5e6 ", ["drive", "supply", "ps"], 5e6),
+    ],
+)
+def test_parse_override(text, path, value) -> None:
+    assert parse_override(text) == (path, value)
+
+
+@pytest.mark.parametrize("text", ["supply.ps", "=1", "supply.ps=", "supply..ps=1", "foo.x=1"])
+def test_parse_override_errors(text) -> None:
+    with pytest.raises(ParameterError) as info:
+        parse_override(text)
+    assert info.value.field == "--set"
+
+
+def test_apply_overrides_deep_copies_and_creates_tables() -> None:
+    data = {"command": {"type": "sum", "terms": [{"type": "step", "level": 1}]}}
+    new = apply_overrides(data, ["supply.ps=1e7", "command.terms.0.level=2"])
+    assert new["drive"]["supply"]["ps"] == 1e7
+    assert new["command"]["terms"][0]["level"] == 2
+    assert data["command"]["terms"][0]["level"] == 1 and "drive" not in data
+    with pytest.raises(ParameterError, match="no such array index"):
+        apply_overrides(data, ["command.terms.3.level=2"])
+
+
+# ---------------------------------------------------------------------------------- drive
+def test_default_preset_and_changes() -> None:
+    s = scen('[drive.supply]\nps = "100 bar"\n[drive.cylinder]\na1 = "10 cm^2"\n' + STEP + SIM)
+    base = presets.get("moog76-102")
+    assert s.preset == "moog76-102"
+    assert s.drive == base.replace(**{"supply.ps": 1e7, "cylinder.a1": 1e-3})
+    assert s.drive_changes == {"supply.ps": 1e7, "cylinder.a1": pytest.approx(1e-3)}
+
+
+def test_special_drive_fields() -> None:
+    s = scen('[drive.ports]\nlaps = ["1 um", 2e-6, "3 um", "4 um"]\n'
+             '[drive.load]\nstatic = "200 N"\nforce = { type = "step", level = "1 kN", '
+             't0 = "0.5 s" }\n[drive.valve]\norder = 2\nwn = "50 Hz"\n' + STEP + SIM)
+    assert s.drive.ports.laps == pytest.approx((1e-6, 2e-6, 3e-6, 4e-6))
+    assert s.drive.load.static == 200.0
+    assert s.drive.load.force == c.step(1000.0, 0.5)
+    assert s.drive.valve.order == 2 and s.drive.valve.wn == pytest.approx(2 * math.pi * 50)
+    s2 = scen('[drive.load]\nstatic = "none"\nforce = "300 N"\n' + STEP + SIM)
+    assert s2.drive.load.static is None and s2.drive.load.force == 300.0
+
+
+def test_all_problems_are_listed() -> None:
+    text = ('[drive.supply]\nps = "70 kg"\n[drive.cylinder]\na1 = -1\n'
+            '[command]\ntype = "square"\namplitude = "5 V"\nfrequency = "0 Hz"\n'
+            '[simulation]\nt_end = "1 s"\nmodel = "x"\n')
+    with pytest.raises(ScenarioError) as info:
+        scen(text, path="s.toml")
+    paths = [p[0] for p in info.value.problems]
+    assert paths == ["drive.supply.ps", "command.frequency", "simulation.model"]
+    msg = str(info.value)
+    assert msg.startswith("s.toml: 3 problems:")
+    assert isinstance(info.value, ParameterError)
+    # once the schema is satisfied, the Drive's own checks are reported the same way
+    with pytest.raises(ScenarioError) as info:
+        scen('[drive.cylinder]\na1 = -1\nv01 = "-1 L"\n' + STEP + SIM)
+    assert [p[0] for p in info.value.problems] == ["drive.cylinder.a1", "drive.cylinder.v01"]
+    assert 'drive.cylinder.v01 = "-1 L": must be >= 0' in str(info.value)
+
+
+# -------------------------------------------------------------------------------- commands
+@pytest.mark.parametrize(
+    ("table", "expected"),
+    [
+        ('type = "step"\nlevel = "2 V"\nt0 = "10 ms"', c.step(2.0, 0.01)),
+        ('type = "constant"\nlevel = "1500 mV"', c.constant(1.5)),
+        ('type = "ramp"\nslope = "2 V/s"\nt0 = 0.1', c.ramp(2.0, 0.1)),
+        ('type = "square"\namplitude = 5\nfrequency = "2 Hz"\noffset = "1 V"',
+         c.square(5.0, 2.0, 1.0)),
+        ('type = "sawtooth"\namplitude = "7.67 V"\nfrequency = "500 mHz"',
+         c.sawtooth(7.67, 0.5)),
+        ('type = "triangle"\namplitude = "1 V"\nfrequency = 1', c.triangle(1.0, 1.0)),
+        ('type = "sine"\namplitude = "1 V"\nfrequency = "1 Hz"\nphase = "90 deg"',
+         c.sine(1.0, 1.0, 0.0, math.pi / 2)),
+        ('type = "table"\nt = [0, "0.5 s", 1]\nvalues = [0, "2 V", 2]',
+         c.table([0.0, 0.5, 1.0], [0.0, 2.0, 2.0])),
+    ],
+)
+def test_signal_types(table, expected) -> None:
+    s = scen("[command]\n" + table + "\n" + SIM)
+    assert s.command == expected
+
+
+def test_sum_of_terms() -> None:
+    s = scen('[command]\ntype = "sum"\n[[command.terms]]\ntype = "step"\nlevel = 1\n'
+             '[[command.terms]]\ntype = "sine"\namplitude = "0.5 V"\nfrequency = "2 Hz"\n'
+             + SIM)
+    expected = c.step(1.0) + c.sine(0.5, 2.0)
+    t = np.linspace(0, 1, 11)
+    assert np.array_equal(s.command(t), expected(t))
+
+
+def test_closed_loop() -> None:
+    s = scen('[command]\ntype = "velocity_control"\nkp = "100 V/(m/s)"\nki = "20 V/m"\n'
+             'u_max = "8 V"\n[command.reference]\ntype = "step"\nlevel = "90 mm/s"\n' + SIM)
+    assert s.command == c.velocity_control(c.step(0.09), kp=100.0, ki=20.0, u_max=8.0)
+    s = scen('[command]\ntype = "position_control"\nkp = 500\nreference = "10 cm"\n' + SIM)
+    assert s.command == c.position_control(0.1, kp=500.0)
+
+
+def test_csv_table_relative_to_the_scenario(tmp_path: Path) -> None:
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "u.csv").write_text("time,volts\n0,0\n100,1\n200,1\n")
+    (tmp_path / "s.toml").write_text(
+        '[command]\ntype = "table"\ncsv = "sub/u.csv"\ntime_column = "time"\n'
+        'value_column = "volts"\ntime_unit = "ms"\nvalue_unit = "mV"\n' + SIM)
+    s = load_scenario(tmp_path / "s.toml")
+    assert np.allclose(s.command.t, [0.0, 0.1, 0.2])
+    assert np.allclose(s.command.values, [0.0, 1e-3, 1e-3])
+
+
+# -------------------------------------------------------------------------------- settings
+def test_settings_are_simulate_kwargs() -> None:
+    s = scen(STEP + '[simulation]\nt_end = "2 s"\nmodel = "fundamental"\nrtol = 1e-7\n'
+             'output_dt = "2 ms"\nmax_steps = 1e5\nmax_wall_time = "1 min"\nx0 = "50 mm"\n'
+             'solver = "rosenbrock"\nx_rate = true\n')
+    assert s.t_end == 2.0
+    assert s.settings == {"model": "fundamental", "x_factor": "exact", "rtol": 1e-7,
+                          "output_dt": 0.002, "max_steps": 100000, "max_wall_time": 60.0,
+                          "x0": 0.05, "solver": "rosenbrock", "x_rate": True}
+    import inspect
+
+    from hydrodrive.simulation import simulate
+
+    assert set(s.settings) <= set(inspect.signature(simulate).parameters)
+
+
+def test_resolved_has_units_for_everything() -> None:
+    s = scen(STEP + SIM, ["supply.ps=80 bar"])
+    r = s.resolved()
+    assert set(r["drive"]) == set(UNITS)
+    assert r["drive"]["supply.ps"] == {"value": 8e6, "unit": "Pa", "changed": True}
+    assert r["overrides"] == ["supply.ps=80 bar"]
+    assert r["command"] == {"type": "step", "level": 2.0, "t0": 0.0}
+
+
+def test_override_wins_over_the_file() -> None:
+    s = scen('[drive.supply]\nps = "70 bar"\n' + STEP + SIM,
+             ["drive.supply.ps=100 bar", "command.level=3 V", "simulation.t_end=0.5 s"])
+    assert s.drive.supply.ps == 1e7 and s.command == c.step(3.0) and s.t_end == 0.5
+
+
+def test_missing_file_and_bad_toml(tmp_path: Path) -> None:
+    with pytest.raises(ParameterError, match="file not found"):
+        load_scenario(tmp_path / "none.toml")
+    (tmp_path / "bad.toml").write_text("[x\n")
+    with pytest.raises(ParameterError, match="is not valid TOML"):
+        load_scenario(tmp_path / "bad.toml")
+
+
+def test_run_matches_simulate() -> None:
+    from hydrodrive.simulation import simulate
+
+    s = scen('[command]\ntype = "step"\nlevel = "5 V"\n[simulation]\nt_end = "0.1 s"\n'
+             'output_dt = "1 ms"\n')
+    res = s.run()
+    ref = simulate(presets.get("moog76-102"), c.step(5.0), 0.1, output_dt=1e-3)
+    assert np.array_equal(res.x, ref.x) and np.array_equal(res.p1, ref.p1)
+    assert res.meta["overrides"] == [] and res.meta["command"]["type"] == "step"

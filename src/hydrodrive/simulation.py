@@ -126,8 +126,9 @@ def simulate(
         if t_grid.size == 0 or t_grid[-1] < t_end * (1 - 1e-12):
             t_grid = np.append(t_grid, t_end)
     runner = _run_scipy if solver == "scipy" else _run_compiled
+    _warm(system, y0)
     wall0 = time.perf_counter()
-    ts, trefs, ys, counts, message = runner(
+    ts, trefs, ys, counts, message, wall0 = runner(
         system, y0, t_end, solver, scipy_method, rtol, atol_v, t_grid, max_steps,
         max_wall_time, progress, wall0,
     )
@@ -148,6 +149,19 @@ def simulate(
                   meta={"x_factor": x_factor, "x_rate": x_rate, "t_end": t_end,
                         "output_dt": output_dt, "solver": solver,
                         "stiff_switches": int(counts[5])})
+
+
+def _warm(system: System, y0: np.ndarray) -> None:
+    """Load (or compile) the compiled kernels outside the timed region: the first call in a
+    process reads numba's on-disk cache, which would otherwise count as solver time."""
+    from hydrodrive import integrate as I
+    from hydrodrive.models.rhs import outputs_many
+
+    stats = np.zeros(I.N_STATS, dtype=np.int64)
+    y = y0.copy()
+    I.integrate_segment(y, 0.0, 0.0, 0.0, 1.0, I.METHOD_AUTO, *system.args, 1e-6,
+                        system.scales * 1e-6, system.weights, np.empty(0), True, 1, stats)
+    outputs_many(np.zeros(1), np.zeros(1), y0[None, :].copy(), *_out_args(system))
 
 
 def _out_args(system: System) -> tuple:
@@ -213,13 +227,15 @@ def _run_compiled(system, y0, t_end, solver, _scipy_method, rtol, atol_v, t_grid
         if not np.all(np.isfinite(y)):
             raise _limit("state became non-finite", b, t_end)
         if progress is not None:
+            tp = time.perf_counter()
             progress(b, t_end)
+            wall0 += time.perf_counter() - tp  # the callback's own time is not solver time
         if max_wall_time is not None and time.perf_counter() - wall0 > max_wall_time:
             raise _limit(f"wall-time limit max_wall_time = {max_wall_time} s reached", b, t_end)
     counts = (stats[I.ST_STEPS], stats[I.ST_RHS], stats[I.ST_REJECT], stats[I.ST_JAC],
               n_restart, stats[I.ST_STIFF])
     return (np.concatenate(ts_l), np.concatenate(tr_l), np.concatenate(ys_l), counts,
-            "reached t_end")
+            "reached t_end", wall0)
 
 
 def _run_scipy(system, y0, t_end, _solver, scipy_method, rtol, atol_v, t_grid, max_steps,
@@ -260,12 +276,14 @@ def _run_scipy(system, y0, t_end, _solver, scipy_method, rtol, atol_v, t_grid, m
         if nsteps > max_steps:
             raise _limit(f"step limit max_steps = {max_steps} reached", b, t_end)
         if progress is not None:
+            tp = time.perf_counter()
             progress(b, t_end)
+            wall0 += time.perf_counter() - tp  # the callback's own time is not solver time
         if max_wall_time is not None and time.perf_counter() - wall0 > max_wall_time:
             raise _limit(f"wall-time limit max_wall_time = {max_wall_time} s reached", b, t_end)
     counts = (nsteps, nfev, 0, njev, n_restart, 0)
     return (np.concatenate(ts_l), np.concatenate(tr_l), np.concatenate(ys_l), counts,
-            "reached t_end")
+            "reached t_end", wall0)
 
 
 def _end_state(sol, b):

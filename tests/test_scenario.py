@@ -299,3 +299,56 @@ def test_run_matches_simulate() -> None:
     ref = simulate(presets.get("moog76-102"), c.step(5.0), 0.1, output_dt=1e-3)
     assert np.array_equal(res.x, ref.x) and np.array_equal(res.p1, ref.p1)
     assert res.meta["overrides"] == [] and res.meta["command"]["type"] == "step"
+
+
+# ------------------------------------------------------------- fast unit parser vs pint
+FAST_CASES = [
+    ("70 bar", "Pa"), ("1.5 mbar", "Pa"), ("250 kPa", "Pa"), ("2 MPa", "Pa"),
+    ("11.43 cm^2", "m^2"), ("11.43 cm²", "m^2"), ("5.8 cm**2", "m^2"), ("50 cm^3", "m^3"),
+    ("0.05 L", "m^3"), ("50 mL", "m^3"), ("4.5 um", "m"), ("4.5 µm", "m"), ("4.5 μm", "m"),
+    ("38.1 mm", "m"), ("0.25 m", "m"), ("6 L/min", "m^3/s"), ("1 l/s", "m^3/s"),
+    ("90 mm/s", "m/s"), ("5 ms", "s"), ("2 min", "s"), ("1 h", "s"), ("20 kg", "kg"),
+    ("500 g", "kg"), ("0.5 Hz", "Hz"), ("500 mHz", "Hz"), ("5 V", "V"), ("1500 mV", "V"),
+    ("4 mA/V", "A/V"), ("6.35 mm/A", "m/A"), ("1 kN", "N"), ("1 kN*s/m", "N*s/m"),
+    ("1e8 N/m", "N/m"), ("870 kg/m^3", "kg/m^3"), ("1e-13 m^3/(s*Pa)", "m^3/(s*Pa)"),
+    ("2e-13 m^3/s/Pa", "m^3/(s*Pa)"), ("500 V/m", "V/m"), ("50 V/(m/s)", "V/(m/s)"),
+    ("10 V/(m*s)", "V/(m*s)"), ("2 V/s", "V/s"), ("1 kN/s", "N/s"), ("9.81 m/s^2", "m/s^2"),
+    ("90 deg", "rad"), ("1.2 rad", "rad"), ("20 %", "-"), ("628 rad/s", "rad/s"),
+    ("100 Hz", "rad/s"), ("360 deg/s", "Hz"), ("5 1/s", "Hz"), ("32e-6 m^2/s", "m^2/s"),
+]
+
+
+@pytest.mark.parametrize(("text", "unit"), FAST_CASES)
+def test_fast_parser_agrees_with_pint(text, unit) -> None:
+    from hydrodrive.scenario import _fastunits
+    from hydrodrive.scenario.units import _convert_pint, describe_unit
+
+    number, rest = text.split(" ", 1)
+    fast = _fastunits.convert(float(number), rest, unit)
+    assert fast is not None, text
+    assert fast == pytest.approx(_convert_pint(text, unit, describe_unit(unit)), rel=1e-13)
+
+
+@pytest.mark.parametrize(("text", "unit"), [("70 kg", "Pa"), ("6 gal/min", "m^3/s"),
+                                             ("32 cSt", "m^2/s"), ("3 psi", "Pa"),
+                                             ("1 N s/m", "N*s/m"), ("2 (", "Pa"),
+                                             ("60 rpm", "Hz"), ("1 mm^x", "m^2")])
+def test_fast_parser_defers_to_pint(text, unit) -> None:
+    from hydrodrive.scenario import _fastunits
+
+    number, rest = text.split(" ", 1)
+    assert _fastunits.convert(float(number), rest, unit) is None
+
+
+def test_examples_load_without_pint() -> None:
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom pathlib import Path\nfrom hydrodrive.scenario import "
+            "load_scenario\nfor p in sorted(Path('examples').glob('*.toml')):\n"
+            "    load_scenario(p)\nprint('pint' in sys.modules)\n")
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"

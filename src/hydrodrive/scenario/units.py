@@ -1,10 +1,12 @@
 """Quantities with units as engineers write them: ``"70 bar"``, ``"11.43 cm^2"``, ``"6 L/min"``.
 
 One shared pint ``UnitRegistry`` is created on first use only (pint's import and registry
-build cost about half a second); bare numbers and plain numeric strings never touch pint and
-are taken as SI. Every conversion is checked for dimension against the expected SI unit, and
-an error names the field, the value as written, the kind of quantity expected (with an
-example) and the kind that was given.
+build cost about half a second); bare numbers and plain numeric strings are taken as SI, and
+the common units ("70 bar", "11.43 cm^2", "6 L/min" ...) are read by the small exact parser
+of :mod:`hydrodrive.scenario._fastunits`, so most scenarios never load pint at all.
+Every conversion is checked for dimension against the expected SI unit, and an error names
+the field, the value as written, the kind of quantity expected (with an example) and the
+kind that was given.
 
 Angular and cyclic frequency: pint treats the radian as dimensionless, so ``"100 Hz"`` would
 become 100 rad/s. Here a field in rad/s given in Hz (or 1/s) is read as cycles per second
@@ -153,7 +155,10 @@ def _convert(text: object, unit: str) -> float:
         if not rest:
             x = float(s)
         else:
-            x = _convert_pint(s, unit, expected)
+            from hydrodrive.scenario._fastunits import convert
+
+            fast = convert(float(m.group(0)), rest, unit)
+            x = fast if fast is not None else _convert_pint(s, unit, expected)
     if not math.isfinite(x):
         raise _Bad(f"expected {expected}: must be finite")
     return x

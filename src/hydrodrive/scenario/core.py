@@ -303,9 +303,10 @@ class Scenario:
 
         Parameters
         ----------
-        progress : bool or callable, optional
+        progress : callable or False or None, optional
             ``progress(t_done, t_end)`` (times in [s]) called about 50 times during the run
-            by :func:`hydrodrive.simulation.simulate`; ``False`` or None: no report.
+            by :func:`hydrodrive.simulation.simulate`; anything not callable (``False``,
+            None): no report. The CLI passes a rich progress bar.
 
         Returns
         -------

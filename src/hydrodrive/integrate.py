@@ -59,7 +59,7 @@ RD = 1.0 / (2.0 + math.sqrt(2.0))
 RE32 = 6.0 + math.sqrt(2.0)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _err_norm(err, y0, y1, rtol, atol, wts):
     """Weighted RMS norm of the local error over the states in use (wts > 0)."""
     s = 0.0
@@ -73,7 +73,7 @@ def _err_norm(err, y0, y1, rtol, atol, wts):
     return math.sqrt(s / m)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _hermite(t0, h, y0, f0, y1, f1, t, out):
     """Cubic Hermite interpolant of one step at time t (t0 <= t <= t0 + h)."""
     th = (t - t0) / h

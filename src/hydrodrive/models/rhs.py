@@ -177,7 +177,10 @@ def _hydraulics(t, t_ref, y, P, IP, terms, table, ctrl):
     return u, die, av1, av2, X, p1, p2, ple, q1, q2, dpa, dpb, force
 
 
-@njit(cache=True, error_model="numpy")
+# _nrt=False: rhs allocates nothing, so it needs no reference counting; without it every call
+# from the integrator paid an atomic incref/decref per array argument (8 arrays), which
+# profiling (perf + gdb sampling) showed as ~45 % of the run time.
+@njit(cache=True, error_model="numpy", _nrt=False)
 def rhs(t, t_ref, y, P, IP, terms, table, fterms, ftable, ctrl, dy):
     """dy/dt of the linked drive at time t [s] (``t_ref`` selects the command's piece).
 

@@ -190,6 +190,18 @@ def _limit(msg: str, t: float, t_end: float) -> SimulationError:
     return SimulationError(f"{msg} at t = {t:.6g} s of t_end = {t_end:.6g} s")
 
 
+def _checkpoint(progress, t: float, t_end: float, wall0: float, max_wall_time) -> float:
+    """Report progress and enforce the wall-time limit between chunks; returns the start
+    time shifted by the callback's own time (which is not solver time)."""
+    if progress is not None:
+        tp = time.perf_counter()
+        progress(t, t_end)
+        wall0 += time.perf_counter() - tp
+    if max_wall_time is not None and time.perf_counter() - wall0 > max_wall_time:
+        raise _limit(f"wall-time limit max_wall_time = {max_wall_time} s reached", t, t_end)
+    return wall0
+
+
 def _run_compiled(system, y0, t_end, solver, _scipy_method, rtol, atol_v, t_grid, max_steps,
                   max_wall_time, progress, wall0):
     from hydrodrive import integrate as I
@@ -226,12 +238,7 @@ def _run_compiled(system, y0, t_end, solver, _scipy_method, rtol, atol_v, t_grid
                          "(try solver='rosenbrock')", a, t_end)
         if not np.all(np.isfinite(y)):
             raise _limit("state became non-finite", b, t_end)
-        if progress is not None:
-            tp = time.perf_counter()
-            progress(b, t_end)
-            wall0 += time.perf_counter() - tp  # the callback's own time is not solver time
-        if max_wall_time is not None and time.perf_counter() - wall0 > max_wall_time:
-            raise _limit(f"wall-time limit max_wall_time = {max_wall_time} s reached", b, t_end)
+        wall0 = _checkpoint(progress, b, t_end, wall0, max_wall_time)
     counts = (stats[I.ST_STEPS], stats[I.ST_RHS], stats[I.ST_REJECT], stats[I.ST_JAC],
               n_restart, stats[I.ST_STIFF])
     return (np.concatenate(ts_l), np.concatenate(tr_l), np.concatenate(ys_l), counts,
@@ -260,33 +267,27 @@ def _run_scipy(system, y0, t_end, _solver, scipy_method, rtol, atol_v, t_grid, m
             rhs(t, _tref, yy, *args, dy)
             return dy
 
-        t_eval = None if t_grid is None else t_grid[(t_grid > a) & (t_grid <= b)]
         sol = solve_ivp(f, (a, b), y, method=scipy_method, rtol=rtol, atol=atol_s,
-                        t_eval=t_eval)
+                        dense_output=t_grid is not None)
         if not sol.success:
             raise _limit(f"scipy {scipy_method} failed: {sol.message}", a, t_end)
         nfev += sol.nfev
         njev += sol.njev
-        nsteps += max(len(sol.t) - 1, 0) if t_eval is None else 0
-        keep = sol.t > a if t_eval is None else slice(None)
-        ts_l.append(sol.t[keep])
-        ys_l.append(sol.y.T[keep])
+        nsteps += len(sol.t) - 1
+        if t_grid is None:
+            keep = sol.t > a
+            ts_l.append(sol.t[keep])
+            ys_l.append(sol.y.T[keep])
+        else:
+            t_eval = t_grid[(t_grid > a) & (t_grid <= b)]
+            ts_l.append(t_eval)
+            ys_l.append(sol.sol(t_eval).T.reshape(-1, L.N_STATES))
         tr_l.append(np.full(ts_l[-1].shape, tref))
-        y = sol.y[:, -1].copy() if t_eval is None or len(sol.t) == 0 else _end_state(sol, b)
+        y = sol.y[:, -1].copy()
         if nsteps > max_steps:
             raise _limit(f"step limit max_steps = {max_steps} reached", b, t_end)
-        if progress is not None:
-            tp = time.perf_counter()
-            progress(b, t_end)
-            wall0 += time.perf_counter() - tp  # the callback's own time is not solver time
-        if max_wall_time is not None and time.perf_counter() - wall0 > max_wall_time:
-            raise _limit(f"wall-time limit max_wall_time = {max_wall_time} s reached", b, t_end)
+        wall0 = _checkpoint(progress, b, t_end, wall0, max_wall_time)
     counts = (nsteps, nfev, 0, njev, n_restart, 0)
     return (np.concatenate(ts_l), np.concatenate(tr_l), np.concatenate(ys_l), counts,
             "reached t_end", wall0)
 
-
-def _end_state(sol, b):
-    if abs(sol.t[-1] - b) <= 1e-12 * max(1.0, abs(b)):
-        return sol.y[:, -1].copy()
-    raise SimulationError("scipy did not return the state at the segment end")

@@ -1,0 +1,357 @@
+"""The numbers behind the report: every table and figure of the paper, recomputed now.
+
+Each ``compute_*`` function goes through the public API only (``hydrodrive.xfactor``,
+``hydrodrive.simulation.simulate`` on the cases of :mod:`hydrodrive.reproduce.cases`,
+``hydrodrive.bench.sim.table3``) and returns a dict with two parts:
+
+``numbers``
+    Plain JSON-able numbers (SI unless the key names another unit), written to
+    ``report.json`` and quoted in the captions.
+``series``
+    numpy arrays for the figure (not written to JSON).
+
+Nothing here draws or writes files.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from hydrodrive.reproduce import cases
+
+__all__ = [
+    "FIG_OUTPUT_DT",
+    "STEADY_WINDOW",
+    "TARGET_VELOCITY",
+    "compute_fig10",
+    "compute_fig11",
+    "compute_fig14_15",
+    "compute_fig16_18",
+    "compute_table1",
+    "compute_table2",
+    "compute_table3",
+    "preset_summary",
+    "run_case",
+    "steady_velocity",
+    "velocity_90_volts",
+]
+
+TARGET_VELOCITY = 0.090
+"""Steady extending velocity of the paper's Figs 14-15 test [m/s]."""
+STEADY_WINDOW = (0.55, 1.05)
+"""Window [s] over which the steady velocity is averaged: the second half of the 1 s valve
+step of :func:`hydrodrive.reproduce.cases.velocity_90` (on at 0.05 s, off at 1.05 s)."""
+VOLTS_DECIMALS = 4
+"""The tuned valve voltage is rounded to 0.1 mV (a settable value, not a float artefact)."""
+CREEP_WINDOW = (1.3, 1.5)
+"""Window [s] after the step of the 90 mm/s test (valve back at null) over which the creep
+velocity is averaged: the spool's null is not the hydraulic null (SPEC §4.4)."""
+FIG_OUTPUT_DT = 5e-4
+"""Output interval [s] of the 2 s runs of Figs 14-18 (a common grid, so that the numerical-X
+and exact-X runs can be compared sample by sample)."""
+FIG10_OUTPUT_DT = 2e-5
+"""Output interval [s] of the Fig 10 run (0.035 s long)."""
+
+
+def run_case(case: cases.Case, model: str, x_factor: str = "exact",
+             output_dt: float | None = None):
+    """``simulate()`` one case of the paper with the report's settings (rtol = 1e-6)."""
+    from hydrodrive.simulation import simulate
+
+    dt = output_dt if output_dt is not None else (case.output_dt or FIG_OUTPUT_DT)
+    return simulate(case.drive, case.command, case.t_end, model=model, x_factor=x_factor,
+                    output_dt=dt)
+
+
+def steady_velocity(result, window: tuple[float, float] = STEADY_WINDOW) -> float:
+    """Mean piston velocity [m/s] of `result` over the samples with t in `window` [s]."""
+    t = np.asarray(result.t)
+    sel = (t >= window[0]) & (t <= window[1])
+    if not np.any(sel):
+        raise ValueError(f"no samples in the window {window} s")
+    return float(np.mean(np.asarray(result.v)[sel]))
+
+
+def _steady(result, name: str, window: tuple[float, float] = STEADY_WINDOW) -> float:
+    t = np.asarray(result.t)
+    sel = (t >= window[0]) & (t <= window[1])
+    return float(np.mean(np.asarray(getattr(result, name))[sel]))
+
+
+def velocity_90_volts(target: float = TARGET_VELOCITY, *, model: str = "generalised",
+                      output_dt: float = 1e-3) -> dict:
+    """The valve step [V] whose steady extending velocity is `target` [m/s] (brentq).
+
+    The steady velocity is :func:`steady_velocity` of the simulated
+    :func:`~hydrodrive.reproduce.cases.velocity_90` case. Returns ``volts`` (rounded to
+    :data:`VOLTS_DECIMALS`), ``volts_unrounded``, ``evaluations`` (simulations run) and
+    ``bracket`` [V].
+    """
+    from scipy.optimize import brentq
+
+    n = 0
+
+    def f(volts: float) -> float:
+        nonlocal n
+        n += 1
+        res = run_case(cases.velocity_90(volts=volts), model, output_dt=output_dt)
+        return steady_velocity(res) - target
+
+    lo, hi = 2.0, 6.0  # 20 % and 60 % of the spool stroke; more reaches the end stop
+    root = brentq(f, lo, hi, xtol=1e-7, rtol=1e-10)
+    return {"volts": round(float(root), VOLTS_DECIMALS), "volts_unrounded": float(root),
+            "evaluations": n, "bracket": [lo, hi]}
+
+
+# ------------------------------------------------------------------------------ tables
+def compute_table1() -> dict:
+    """Table 1 (X against xs, every method, the paper's fsolve values beside)."""
+    from hydrodrive.xfactor import paper, table1
+
+    rows = table1()
+    worst = max(r["rel_err_exact"] for r in rows)
+    disagree = [r["xs_mm"] for r in rows if r["paper_root"] != r["exact_root"]]
+    q_err = max(abs(r["X_quartic"] - r["X_exact"]) / r["X_exact"] for r in rows)
+    return {"rows": rows, "numbers": {
+        "gamma": paper.GAMMA, "underlap_m": paper.UNDERLAP,
+        "max_rel_err_exact_vs_paper": worst,
+        "paper_fsolve_rtol": paper.TABLE1_RTOL,
+        "max_rel_err_quartic_eq48_vs_exact": q_err,
+        "xs_mm_where_paper_root_differs_from_exact_switch": disagree,
+    }}
+
+
+def compute_table2() -> dict:
+    """Table 2 (root shares against γ): the paper, eq 48 and the exact 1/(1+√γ)."""
+    from hydrodrive.xfactor import table2
+
+    rows = table2()
+    return {"rows": rows, "numbers": {
+        "max_abs_diff_paper_vs_exact_share_x4": max(
+            abs(r["paper_share_x4"] - r["exact_share_x4"]) for r in rows),
+        "max_abs_diff_eq48_vs_exact_share_x4": max(
+            abs(r["eq48_share_x4"] - r["exact_share_x4"]) for r in rows),
+    }}
+
+
+def compute_table3(repeats: int, progress: Callable[[int, int, str], None] | None = None
+                   ) -> dict:
+    """Table 3 timed now (``hydrodrive.bench.sim.table3``), with the machine."""
+    from hydrodrive.bench.sim import REF_RTOL, machine, table3
+
+    rows = table3(repeats=repeats, progress=progress)
+    summary = []
+    for name in dict.fromkeys(r["case"] for r in rows):
+        by = {r["variant"]: r for r in rows if r["case"] == name}
+        ex, num = by.get("generalised-exact"), by.get("generalised-numerical")
+        fund = by.get("fundamental")
+        summary.append({
+            "case": name,
+            "exact_s": ex["wall_s"] if ex else None,
+            "numerical_s": num["wall_s"] if num else None,
+            "fundamental_s": fund["wall_s"] if fund else None,
+            "paper_exact_s": ex["paper_s"] if ex else None,
+            "paper_numerical_s": num["paper_s"] if num else None,
+            "ratio_numerical_exact": ex["ratio_numerical_exact"] if ex else None,
+            "paper_ratio_numerical_exact": ex["paper_ratio_numerical_exact"] if ex else None,
+            "speedup_vs_paper_exact": (ex["paper_s"] / ex["wall_s"]
+                                       if ex and ex["paper_s"] else None),
+        })
+    mach = machine()
+    mach["cpu_model"] = cpu_model()
+    return {"rows": rows, "summary": summary, "machine": mach,
+            "numbers": {"repeats": repeats, "rtol": rows[0]["rtol"] if rows else None,
+                        "reference_rtol": REF_RTOL}}
+
+
+def cpu_model() -> str | None:
+    """The CPU's model name (from /proc/cpuinfo on Linux, platform.processor() elsewhere)."""
+    import platform
+
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or None
+
+
+# ----------------------------------------------------------------------------- figures
+def _crossings(t: np.ndarray, xs: np.ndarray, level: float) -> float:
+    """First time the (increasing) spool passes `level` [m], linearly interpolated."""
+    idx = np.nonzero((xs[:-1] < level) & (xs[1:] >= level))[0]
+    if idx.size == 0:
+        return math.nan
+    i = int(idx[0])
+    return float(t[i] + (level - xs[i]) * (t[i + 1] - t[i]) / (xs[i + 1] - xs[i]))
+
+
+def compute_fig10() -> dict:
+    """Fig 10: P1, P2, PLE while the spool crosses the underlap at constant speed, 70 bar.
+
+    Both models on :func:`~hydrodrive.reproduce.cases.null_crossing`, and the quasi-static
+    P1, P2 of eqs 21-22 with PLE = 0 and the exact X(xs).
+    """
+    from hydrodrive.xfactor import x_factor
+    from hydrodrive.xfactor.tables import port_openings
+
+    case = cases.null_crossing()
+    d = case.drive
+    g, ps, pt, u = d.gamma, d.supply.ps, d.supply.pt, d.ports.underlap
+    res = {m: run_case(case, m, output_dt=FIG10_OUTPUT_DT) for m in ("generalised",
+                                                                      "fundamental")}
+    r = res["generalised"]
+    i0 = int(np.argmin(r.xs))  # from here on the spool moves up through the underlap
+    seg = {m: slice(int(np.argmin(rr.xs)), None) for m, rr in res.items()}
+    xs_seg = r.xs[i0:]
+    t_lo, t_hi = _crossings(r.t[i0:], xs_seg, -u), _crossings(r.t[i0:], xs_seg, u)
+    speed = 2.0 * u / (t_hi - t_lo)
+    xs_qs = np.linspace(float(xs_seg.min()), float(xs_seg.max()), 801)
+    av1, av2 = port_openings(xs_qs, u)
+    X_qs = x_factor(av1, av2, g, "exact")
+    k = (ps - pt) / (1.0 + g ** 3)
+    p1_qs, p2_qs = pt + X_qs * k, pt + X_qs * g * k
+    numbers: dict = {
+        "ps_bar": ps / 1e5, "gamma": g, "underlap_um": u * 1e6,
+        "spool_speed_mm_s": speed * 1e3,
+        "crossing_time_ms": (t_hi - t_lo) * 1e3,
+        "quasi_static_p1_bar_at_minus_u": (pt + g * g * k) / 1e5,
+        "quasi_static_p1_bar_at_plus_u": (pt + k) / 1e5,
+        "quasi_static_p2_bar_at_minus_u": (pt + g ** 3 * k) / 1e5,
+        "quasi_static_p2_bar_at_plus_u": (pt + g * k) / 1e5,
+        "gamma_squared": g * g,
+    }
+    for m, rr in res.items():
+        s = seg[m]
+        xs, p1, p2 = rr.xs[s], rr.p1[s], rr.p2[s]
+        inside = np.abs(xs) < u
+        p1_at = np.interp([-u, u], xs, p1)
+        p2_at = np.interp([-u, u], xs, p2)
+        q1 = pt + x_factor(*port_openings(xs[inside], u), g, "exact") * k
+        numbers[m] = {
+            "p1_bar_at_minus_u": float(p1_at[0]) / 1e5,
+            "p1_bar_at_plus_u": float(p1_at[1]) / 1e5,
+            "p2_bar_at_minus_u": float(p2_at[0]) / 1e5,
+            "p2_bar_at_plus_u": float(p2_at[1]) / 1e5,
+            "p1_jump_ratio": float(p1_at[0] / p1_at[1]),
+            "max_abs_p1_minus_quasi_static_bar_inside": float(np.max(np.abs(p1[inside] - q1)))
+            / 1e5,
+            "max_abs_ple_bar_inside": float(np.max(np.abs(rr.ple[s][inside]))) / 1e5,
+        }
+    return {"case": case, "numbers": numbers, "series": {
+        "results": res, "seg": seg, "xs_qs": xs_qs, "p1_qs": p1_qs, "p2_qs": p2_qs,
+        "X_qs": X_qs, "underlap": u}}
+
+
+def compute_fig11() -> dict:
+    """Fig 11: the four quartic roots across the underlap (real parts) and the physical X."""
+    from hydrodrive.xfactor import fig11_data, paper
+
+    d = fig11_data()
+    return {"numbers": {
+        "gamma": paper.GAMMA, "underlap_um": paper.UNDERLAP * 1e6, "points": int(d["s"].size),
+        "s_star": float(d["s_star"]), "s_eq48": float(d["s_eq48"]),
+        "xs_star_um": float(d["s_star"]) * paper.UNDERLAP * 1e6,
+        "xs_eq48_um": float(d["s_eq48"]) * paper.UNDERLAP * 1e6,
+        "max_abs_numerical_minus_exact": float(np.max(np.abs(d["X_numerical"] - d["X_exact"]))),
+        "max_abs_quartic_eq48_minus_exact": float(np.max(np.abs(d["X_quartic"] - d["X_exact"]))),
+    }, "series": d}
+
+
+def compute_fig14_15() -> dict:
+    """Figs 14-15: the 90 mm/s test, the valve step tuned so the steady velocity is 90 mm/s."""
+    tuned = velocity_90_volts()
+    case = cases.velocity_90(volts=tuned["volts"])
+    res = {m: run_case(case, m, output_dt=1e-3) for m in ("generalised", "fundamental")}
+    numbers: dict = {"volts": tuned["volts"], "volts_unrounded": tuned["volts_unrounded"],
+                     "tuning_simulations": tuned["evaluations"],
+                     "spool_opening_percent": 100.0 * tuned["volts"] * case.drive.valve.gain
+                     / case.drive.valve.stroke,
+                     "target_velocity_mm_s": TARGET_VELOCITY * 1e3,
+                     "steady_window_s": list(STEADY_WINDOW), "output_dt_s": 1e-3,
+                     "tuned_with_model": "generalised", "zoom_s": [0.03, 0.25],
+                     "creep_window_s": list(CREEP_WINDOW)}
+    for m, r in res.items():
+        numbers[m] = {
+            "steady_velocity_mm_s": steady_velocity(r) * 1e3,
+            "steady_velocity_m_s": steady_velocity(r),
+            "peak_velocity_mm_s": float(np.max(r.v)) * 1e3,
+            "steady_ple_bar": _steady(r, "ple") / 1e5,
+            "steady_p1_bar": _steady(r, "p1") / 1e5,
+            "steady_p2_bar": _steady(r, "p2") / 1e5,
+            "peak_ple_bar": float(np.max(r.ple)) / 1e5,
+            "min_ple_bar": float(np.min(r.ple)) / 1e5,
+            "creep_velocity_mm_s": steady_velocity(r, CREEP_WINDOW) * 1e3,
+        }
+    return {"case": case, "numbers": numbers, "series": {"results": res}}
+
+
+def compute_fig16_18() -> dict:
+    """Figs 16-18: square, sawtooth, underlap sine; generalised (exact and numerical X) and
+    fundamental model on one output grid."""
+    out = {}
+    for factory, key in ((cases.square, "fig16"), (cases.sawtooth, "fig17"),
+                         (cases.underlap_sine, "fig18")):
+        case = factory()
+        u = case.drive.ports.underlap
+        runs = {
+            "exact": run_case(case, "generalised", "exact"),
+            "numerical": run_case(case, "generalised", "numerical"),
+            "fundamental": run_case(case, "fundamental"),
+        }
+        ex, num, fu = runs["exact"], runs["numerical"], runs["fundamental"]
+        inside = np.abs(ex.xs) < u
+        enter = np.nonzero(~inside[:-1] & inside[1:] & (ex.t[1:] > 0.1))[0]
+        zoom = None if enter.size == 0 else [round(float(ex.t[enter[0]]) - 0.01, 3),
+                                            round(float(ex.t[enter[0]]) + 0.06, 3)]
+        numbers = {
+            "underlap_um": u * 1e6,
+            "time_share_inside_underlap": float(np.mean(inside)),
+            "spool_travel_share_inside_underlap": float(
+                2 * u / (np.max(ex.xs) - np.min(ex.xs))) if np.ptp(ex.xs) > 2 * u else 1.0,
+            "max_abs_v_numerical_minus_exact_mm_s": float(np.max(np.abs(num.v - ex.v))) * 1e3,
+            "max_abs_p1_numerical_minus_exact_bar": float(np.max(np.abs(num.p1 - ex.p1))) / 1e5,
+            "max_abs_p2_numerical_minus_exact_bar": float(np.max(np.abs(num.p2 - ex.p2))) / 1e5,
+            "max_abs_X_numerical_minus_exact": float(np.max(np.abs(num.X - ex.X))),
+            "max_abs_v_fundamental_minus_generalised_mm_s":
+                float(np.max(np.abs(fu.v - ex.v))) * 1e3,
+            "max_abs_p1_fundamental_minus_generalised_bar":
+                float(np.max(np.abs(fu.p1 - ex.p1))) / 1e5,
+            "max_abs_p2_fundamental_minus_generalised_bar":
+                float(np.max(np.abs(fu.p2 - ex.p2))) / 1e5,
+            "peak_velocity_mm_s": float(np.max(np.abs(ex.v))) * 1e3,
+            "p1_range_bar": [float(np.min(ex.p1)) / 1e5, float(np.max(ex.p1)) / 1e5],
+            "p2_range_bar": [float(np.min(ex.p2)) / 1e5, float(np.max(ex.p2)) / 1e5],
+            "output_dt_s": FIG_OUTPUT_DT,
+            "zoom_s": zoom,
+            "wall_s": {k: r.stats.wall_time for k, r in runs.items()},
+        }
+        out[key] = {"case": case, "numbers": numbers, "series": {"results": runs,
+                                                                   "underlap": u}}
+    return out
+
+
+def preset_summary(name: str = "moog76-102") -> dict:
+    """Provenance of the preset the cases use: how many values are the paper's."""
+    from hydrodrive import presets
+
+    prov = presets.provenance(name)
+    kinds: dict[str, int] = {}
+    for _, _, source in prov.values():
+        kind = source.split(":", 1)[0]
+        kinds[kind] = kinds.get(kind, 0) + 1
+    return {"name": name, "fields": len(prov), "counts": kinds,
+            "from_paper": [p for p, (_, _, s) in prov.items() if s == "paper"]}
+
+
+def timed(fn, *args, **kwargs) -> tuple[object, float]:
+    """(fn(*args, **kwargs), seconds)."""
+    t0 = time.perf_counter()
+    out = fn(*args, **kwargs)
+    return out, time.perf_counter() - t0

@@ -1,0 +1,535 @@
+"""``build_report``: the paper's tables and figures, recomputed now, as one report folder.
+
+The folder holds ``report.html`` (self-contained: figures embedded as base64 data URIs),
+``report.md`` (figures referenced as the PNG files beside it), the PNG figures and
+``report.json`` (every number shown in the tables and captions, so that tests and users can
+compare them with the API).
+
+Output safety: everything is written (each file atomically, through :mod:`hydrodrive._io`)
+into a fresh temporary folder beside the destination, which is swapped in by renames only
+when every file is complete. A failed or interrupted run removes its temporary folder and
+leaves an existing report exactly as it was. An existing folder is replaced only with
+``force=True``, and only when it is empty or a previous report (a folder holding anything
+else is never deleted).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hydrodrive.errors import ParameterError
+
+__all__ = ["FIGURES", "REPORT_ID", "FigureInfo", "ReportData", "build_report"]
+
+REPORT_ID = "hydrodrive reproduce"
+"""Value of ``report.json["report"]``: marks a folder as a report that --force may replace."""
+
+#: (key, file, paper figure) of every figure, in report order.
+FIGURES = (
+    ("fig10", "fig10.png", "Fig 10"),
+    ("fig11", "fig11.png", "Fig 11"),
+    ("fig14", "fig14.png", "Fig 14"),
+    ("fig15", "fig15.png", "Fig 15"),
+    ("fig16", "fig16.png", "Fig 16"),
+    ("fig17", "fig17.png", "Fig 17"),
+    ("fig18", "fig18.png", "Fig 18"),
+)
+
+_PRESET_NOTE = ("most rig values are assumed (see `hydrodrive presets moog76-102`): the "
+                "paper gives only γ, the underlap, Ps, PT and a first-order valve")
+_SOLVER_NOTE = ("the paper ran MATLAB Simulink (fsolve for the numerical X); here both X "
+                "methods run inside the compiled adaptive integrator (numba, DOPRI5 with "
+                "stiffness switching, rtol = 1e-6), the numerical X being a compiled "
+                "bracketed solve of eq 25")
+
+Progress = Callable[[float, float, str], None]
+
+
+@dataclass(frozen=True)
+class FigureInfo:
+    """One figure of the report.
+
+    Attributes
+    ----------
+    key : str
+        ``"fig10"`` ... ``"fig18"``.
+    file : str
+        PNG file name in the report folder.
+    paper : str
+        The paper's figure it reproduces (``"Fig 10"``).
+    title : str
+        Short title.
+    caption : str
+        Which paper figure, the case, what is shown, the measured numbers, what differs.
+    numbers : dict
+        The numbers behind the caption (also in ``report.json``).
+    """
+
+    key: str
+    file: str
+    paper: str
+    title: str
+    caption: str
+    numbers: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ReportData:
+    """What :func:`build_report` produced.
+
+    Attributes
+    ----------
+    out_dir : pathlib.Path
+        The report folder.
+    files : tuple of str
+        File names written into it.
+    data : dict
+        Exactly the content of ``report.json``.
+    figures : tuple of FigureInfo
+    elapsed_s : float
+        Wall time of the whole build [s].
+    """
+
+    out_dir: Path
+    files: tuple[str, ...]
+    data: dict
+    figures: tuple[FigureInfo, ...]
+    elapsed_s: float
+
+    @property
+    def html_path(self) -> Path:
+        return self.out_dir / "report.html"
+
+
+# -------------------------------------------------------------------- output folder
+def check_output(out_dir: str | os.PathLike, force: bool) -> Path:
+    """Validate the destination folder; return it as an absolute path.
+
+    Raises
+    ------
+    ParameterError
+        When it exists and ``force`` is false; when it exists and is not a folder, or holds
+        something other than a previous report (never replaced); when it is the current
+        folder or one of its ancestors; when it cannot be created (a file in the way, no
+        write permission).
+    """
+    out = Path(os.path.abspath(os.fspath(out_dir)))
+    cwd = Path.cwd().resolve()
+    if not out.name or out.resolve() == cwd or out.resolve() in cwd.parents:
+        raise ParameterError("output", str(out_dir), "is the current folder or contains it; "
+                             "choose another -o")
+    if out.exists() or out.is_symlink():
+        if out.is_symlink() or not out.is_dir():
+            raise ParameterError("output", str(out_dir), "exists and is not a folder; choose "
+                                 "another -o (it is never replaced, not even with --force)")
+        if not force:
+            raise ParameterError("output", str(out_dir), "exists; use --force to replace it, "
+                                 "or choose another -o")
+        if not _replaceable(out):
+            raise ParameterError("output", str(out_dir), "exists and is not a hydrodrive report "
+                                 "(no report.json of `hydrodrive reproduce`); it is never "
+                                 "replaced, not even with --force: choose another -o")
+    for ancestor in out.parents:
+        if ancestor.exists():
+            if not ancestor.is_dir():
+                raise ParameterError("output", str(out_dir), f"cannot be created: {ancestor} "
+                                     "is a file, not a folder (Not a directory)")
+            if not os.access(ancestor, os.W_OK | os.X_OK):
+                raise ParameterError("output", str(out_dir), f"cannot be created: {ancestor} "
+                                     "is not writable (Permission denied)")
+            break
+    return out
+
+
+def _replaceable(out: Path) -> bool:
+    """True for an empty folder or a previous report (report.json with REPORT_ID)."""
+    try:
+        entries = list(out.iterdir())
+    except OSError:
+        return False
+    if not entries:
+        return True
+    try:
+        with open(out / "report.json", encoding="utf-8") as fh:
+            return json.load(fh).get("report") == REPORT_ID
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def _make_tmp(out: Path) -> Path:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    mask = os.umask(0o022)
+    os.umask(mask)
+    os.chmod(tmp, 0o777 & ~mask)  # a normal folder, not mkdtemp's private 0o700
+    return tmp
+
+
+def _swap(tmp: Path, out: Path, force: bool) -> None:
+    """Move the finished `tmp` over `out` by renames only (the old report is removed last)."""
+    if not (out.exists() or out.is_symlink()):
+        os.rename(tmp, out)
+        return
+    check_output(out, force)  # it may have appeared while the report was being computed
+    old = out.parent / f".{out.name}.old-{uuid.uuid4().hex[:8]}"
+    os.rename(out, old)
+    try:
+        os.rename(tmp, out)
+    except BaseException:
+        os.rename(old, out)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------- JSON
+def jsonable(obj: Any) -> Any:
+    """`obj` with numpy scalars as Python numbers, tuples as lists, NaN/inf as None."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if obj is None or isinstance(obj, bool | str):
+        return obj
+    if isinstance(obj, int) and not isinstance(obj, bool):
+        return int(obj)
+    try:
+        x = float(obj)
+    except (TypeError, ValueError):
+        return str(obj)
+    if type(obj).__module__ == "numpy" and "int" in type(obj).__name__:
+        return int(obj)
+    return x if math.isfinite(x) else None
+
+
+# ------------------------------------------------------------------------ captions
+def _f(x: float, spec: str) -> str:
+    return "–" if x is None else format(x, spec)
+
+
+def _caption_fig10(d: dict) -> tuple[str, str]:
+    n, case = d["numbers"], d["case"]
+    g, f = n["generalised"], n["fundamental"]
+    title = "Chamber pressures while the spool crosses the underlap (Ps = 70 bar)"
+    cap = (
+        f"Reproduces the paper's Fig 10 (chamber pressures when the valve is in the underlap "
+        f"state, Ps = {n['ps_bar']:.0f} bar). Case: {case.why}. Shown: (a) P1, P2 and PLE of "
+        "the generalised model (solid) and the fundamental model (dotted) against the spool "
+        "position while it rises through the underlap (shaded), with the quasi-static P1, P2 "
+        "of eqs 21-22 for PLE = 0 and the exact X(xs) (dashed); (b) the same run against "
+        f"time. Measured: the spool crosses the underlap at {n['spool_speed_mm_s']:.3g} mm/s "
+        f"(in {n['crossing_time_ms']:.3g} ms); P1 falls from {g['p1_bar_at_minus_u']:.2f} bar "
+        f"at xs = −u to {g['p1_bar_at_plus_u']:.2f} bar at +u in the generalised model "
+        f"(fundamental: {f['p1_bar_at_minus_u']:.2f} → {f['p1_bar_at_plus_u']:.2f} bar), a "
+        f"ratio of {g['p1_jump_ratio']:.3f} ({f['p1_jump_ratio']:.3f}) against γ² = "
+        f"{n['gamma_squared']:.3f} of the quasi-static jump "
+        f"({n['quasi_static_p1_bar_at_minus_u']:.2f} → {n['quasi_static_p1_bar_at_plus_u']:.2f}"
+        f" bar); inside the underlap the generalised P1 stays within "
+        f"{g['max_abs_p1_minus_quasi_static_bar_inside']:.2f} bar of the quasi-static curve "
+        f"(|PLE| ≤ {g['max_abs_ple_bar_inside']:.2f} bar). The fundamental model's pressures "
+        "lag far behind: their common level changes only as fast as the small underlap "
+        "flows can compress the oil in the chambers, whereas the generalised model takes "
+        "eqs 21-22 to hold at every instant and leaves that compressibility flow out "
+        "(SPEC §3) — the two models part ways exactly here. Differs from the paper: the "
+        "paper shows the generalised (X factor) solution only; the spool is driven by a "
+        "ramped command through the first-order valve (τ assumed), so its speed is "
+        "constant only once the valve lag has settled; the pressure levels follow from the "
+        "paper's Ps and γ, the transients from the assumed volumes and load; "
+        f"{_PRESET_NOTE}."
+    )
+    return title, cap
+
+
+def _caption_fig11(d: dict) -> tuple[str, str]:
+    n = d["numbers"]
+    title = "The four roots of the quartic across the underlap, and the physical X"
+    cap = (
+        "Reproduces the paper's Fig 11 ((a) the four X roots in the underlap region, (b) the "
+        f"numerically solved X) for γ = 11.43/5.8 = {n['gamma']:.4f}, u = "
+        f"{n['underlap_um']:.1f} µm, from hydrodrive.xfactor.fig11_data at {n['points']} "
+        "spool positions. Measured: the physical X leaves root X4 for root X1 at xs = "
+        f"{n['xs_star_um']:.4f} µm (exact switch, s* = {n['s_star']:.5f}); the paper's eq 48 "
+        f"puts the switch at {n['xs_eq48_um']:.4f} µm (s = {n['s_eq48']:.5f}). The compiled "
+        f"numerical solve of eq 25 and the exact closed form differ by at most "
+        f"{n['max_abs_numerical_minus_exact']:.1e}; the quartic with the eq 48 rule deviates "
+        f"from the exact X by up to {n['max_abs_quartic_eq48_minus_exact']:.2e} (it takes the "
+        "wrong root between the two switch points). Differs from the paper: the root labels "
+        "X1..X4 follow this project's sign convention of eq 43 (the paper's eq 43 is "
+        "missing; see docs/xfactor.md); the paper's numerical X came from MATLAB fsolve, here "
+        "from a compiled bracketed solve; no parameter of the assumed rig enters this figure."
+    )
+    return title, cap
+
+
+def _caption_fig14(d: dict) -> tuple[str, str]:
+    n, case = d["numbers"], d["case"]
+    g, f = n["generalised"], n["fundamental"]
+    title = "90 mm/s test: cylinder velocity, both models"
+    cap = (
+        "Reproduces the paper's Fig 14 (90 mm/s cylinder velocity: (a) Simulink, (b) Fortran, "
+        f"(c) experiment). Case: {case.why}. The valve step was tuned on this run (brentq on "
+        f"the simulated steady velocity, {n['tuning_simulations']} simulations of the "
+        f"generalised model): {n['volts']:.4f} V ({n['spool_opening_percent']:.1f} % spool "
+        f"opening) gives a steady velocity, averaged over {n['steady_window_s'][0]:g}–"
+        f"{n['steady_window_s'][1]:g} s, of {g['steady_velocity_mm_s']:.3f} mm/s (generalised, "
+        f"exact X) and {f['steady_velocity_mm_s']:.3f} mm/s (fundamental); peak "
+        f"{g['peak_velocity_mm_s']:.1f} and {f['peak_velocity_mm_s']:.1f} mm/s ((b): the "
+        "start of the step, where the hydraulic resonance rings). With the valve at its null "
+        f"before and after the step the piston creeps at {g['creep_velocity_mm_s']:.2f} mm/s"
+        f" (fundamental: {f['creep_velocity_mm_s']:.2f} mm/s, mean over "
+        f"{n['creep_window_s'][0]:g}–{n['creep_window_s'][1]:g} s): the spool's null is not "
+        "the hydraulic null s* of an asymmetric cylinder. Differs from "
+        "the paper: no experimental trace and no Fortran result is available, so the two "
+        "models of this library stand in for (a)-(c); the paper gives neither the command "
+        "nor the load, friction and valve dynamics, so the transient shape is the assumed "
+        f"rig's; {_PRESET_NOTE}."
+    )
+    return title, cap
+
+
+def _caption_fig15(d: dict) -> tuple[str, str]:
+    n, case = d["numbers"], d["case"]
+    g, f = n["generalised"], n["fundamental"]
+    title = "90 mm/s test: load pressure, both models"
+    cap = (
+        "Reproduces the paper's Fig 15 (90 mm/s load pressure: (a) Simulink, (b) Fortran, "
+        f"(c) experiment). Case: {case.why} (the same run as Fig 14, {n['volts']:.4f} V). "
+        "Shown: PLE = (P1·A1 − P2·A2)/AE of both models, with P1 and P2 thin; (b) the start "
+        "of the step. Measured: "
+        f"steady PLE {g['steady_ple_bar']:.2f} bar (generalised) and {f['steady_ple_bar']:.2f}"
+        f" bar (fundamental), with P1/P2 = {g['steady_p1_bar']:.2f}/{g['steady_p2_bar']:.2f} "
+        f"bar; PLE peaks at {g['peak_ple_bar']:.2f} / {f['peak_ple_bar']:.2f} bar during the "
+        f"acceleration and reaches {g['min_ple_bar']:.2f} / {f['min_ple_bar']:.2f} bar when "
+        "the valve closes; after it closes the fundamental model's P1 and P2 settle "
+        "slowly to the null levels that the generalised model (eqs 21-22) reaches at once. "
+        "Differs from the paper: no experimental trace is available; the "
+        "steady load pressure is set by the assumed friction (Coulomb and viscous), not by a "
+        f"measured load; {_PRESET_NOTE}."
+    )
+    return title, cap
+
+
+_FIG16_18 = {
+    "fig16": ("Fig 16", "Square wave: velocity, numerical and exact X overlaid",
+              "(a) analytical and (b) numerical solve of the square-wave velocity", "v"),
+    "fig17": ("Fig 17", "Sawtooth: velocity, numerical and exact X overlaid",
+              "(a) analytical and (b) numerical solve of the sawtooth velocity", "v"),
+    "fig18": ("Fig 18", "Sine inside a 20 % underlap: chamber pressures, numerical and "
+              "exact X overlaid",
+              "(a) numerical and (b) analytical solve of the chamber pressures with the "
+              "valve travelling within the underlap", "p"),
+}
+
+
+def _caption_fig16_18(key: str, d: dict) -> tuple[str, str]:
+    n, case = d["numbers"], d["case"]
+    paper_fig, title, paper_what, quantity = _FIG16_18[key]
+    if quantity == "v":
+        same = (f"max |Δv| = {n['max_abs_v_numerical_minus_exact_mm_s']:.2e} mm/s, max |ΔX| = "
+                f"{n['max_abs_X_numerical_minus_exact']:.2e}")
+        fund = (f"the fundamental model differs from the generalised one by up to "
+                f"{n['max_abs_v_fundamental_minus_generalised_mm_s']:.2f} mm/s, in the "
+                "transients after the spool crosses the underlap")
+        shown = "the piston velocity"
+    else:
+        same = (f"max |ΔP1| = {n['max_abs_p1_numerical_minus_exact_bar']:.2e} bar, max |ΔP2| "
+                f"= {n['max_abs_p2_numerical_minus_exact_bar']:.2e} bar, max |ΔX| = "
+                f"{n['max_abs_X_numerical_minus_exact']:.2e}")
+        fund = (f"the fundamental model differs from the generalised one by up to "
+                f"{n['max_abs_p1_fundamental_minus_generalised_bar']:.2f} bar (P1) and "
+                f"{n['max_abs_p2_fundamental_minus_generalised_bar']:.2f} bar (P2)")
+        shown = (f"the chamber pressures (P1 {n['p1_range_bar'][0]:.1f}–"
+                 f"{n['p1_range_bar'][1]:.1f} bar, P2 {n['p2_range_bar'][0]:.1f}–"
+                 f"{n['p2_range_bar'][1]:.1f} bar)")
+    zoom = n.get("zoom_s")
+    if zoom is None:
+        panels = "(b) the spool position in units of the underlap"
+    else:
+        panels = (f"(b) a zoom on {zoom[0]:g}–{zoom[1]:g} s, where the spool crosses the "
+                  "underlap; (c) the spool position in units of the underlap")
+    cap = (
+        f"Reproduces the paper's {paper_fig} ({paper_what}; timed in Table 3). Case: "
+        f"{case.why}. Shown: (a) {shown} of the generalised model with the exact X (solid) "
+        "and with the numerical X of eq 25 (dashed) drawn over each other, and the "
+        f"fundamental model (dotted); {panels} "
+        f"(u = {n['underlap_um']:.1f} µm). Measured: the two X methods coincide ({same}, on a "
+        f"common {n['output_dt_s'] * 1e3:g} ms output grid); {fund}; the spool is inside the "
+        f"underlap {100 * n['time_share_inside_underlap']:.1f} % of the time. Differs from "
+        "the paper: the paper shows the two solves side by side, here they are overlaid; "
+        "the signal amplitude and frequency are chosen from the paper's text (see the case); "
+        f"{_SOLVER_NOTE}; no experimental trace; {_PRESET_NOTE}."
+    )
+    return title, cap
+
+
+# ---------------------------------------------------------------------------- build
+class _Stages:
+    """Maps the build's stages onto one ``progress(done, total, label)`` scale."""
+
+    WEIGHTS = {"table1": 1, "table2": 1, "fig10": 1, "fig11": 1, "fig14_15": 3,
+               "fig16_18": 2, "table3": 8, "draw": 4, "write": 1}
+
+    def __init__(self, progress: Progress | None) -> None:
+        self.progress = progress
+        self.total = float(sum(self.WEIGHTS.values()))
+        self.done = 0.0
+
+    def report(self, label: str, extra: float = 0.0) -> None:
+        if self.progress is not None:
+            self.progress(min(self.done + extra, self.total), self.total, label)
+
+    def finish(self, stage: str, label: str) -> None:
+        self.done += self.WEIGHTS[stage]
+        self.report(label)
+
+    def sub(self, stage: str, prefix: str) -> Callable[[int, int, str], None]:
+        w = self.WEIGHTS[stage]
+
+        def cb(done: int, total: int, label: str) -> None:
+            self.report(f"{prefix}: {label}", w * done / max(total, 1))
+
+        return cb
+
+
+def build_report(
+    out_dir: str | os.PathLike,
+    *,
+    repeats: int = 3,
+    progress: Progress | None = None,
+    force: bool = False,
+) -> ReportData:
+    """Recompute the paper's tables and figures and write the report folder `out_dir`.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        The report folder (created; its parent is created too).
+    repeats : int
+        Timed runs per Table 3 variant (>= 1); each time is the best of them.
+    progress : callable or None
+        ``progress(done, total, label)``: called as the build advances (floats, same
+        ``total`` throughout; ``label`` names the current step).
+    force : bool
+        Replace an existing report folder (an empty folder or a previous report only).
+
+    Returns
+    -------
+    ReportData
+        The folder, the files written, the content of ``report.json`` and the figures.
+
+    Raises
+    ------
+    ParameterError
+        For a bad ``repeats`` or destination (see :func:`check_output`), before anything
+        is computed.
+    """
+    from hydrodrive.reproduce import compute as C
+
+    if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
+        raise ParameterError("repeats", repeats, "must be an integer >= 1")
+    out = check_output(out_dir, force)
+    t_start = time.perf_counter()
+    st = _Stages(progress)
+    elapsed: dict[str, float] = {}
+
+    def stage(key: str, label: str, fn, *args):
+        st.report(label)
+        t0 = time.perf_counter()
+        value = fn(*args)
+        elapsed[key] = time.perf_counter() - t0
+        st.finish(key, label)
+        return value
+
+    t1 = stage("table1", "Table 1 (X against spool position)", C.compute_table1)
+    t2 = stage("table2", "Table 2 (root shares against γ)", C.compute_table2)
+    f10 = stage("fig10", "Fig 10 (crossing the underlap)", C.compute_fig10)
+    f11 = stage("fig11", "Fig 11 (the four roots)", C.compute_fig11)
+    f14 = stage("fig14_15", "Figs 14-15 (tuning the 90 mm/s test)", C.compute_fig14_15)
+    f16 = stage("fig16_18", "Figs 16-18 (square, sawtooth, underlap sine)", C.compute_fig16_18)
+    t3 = stage("table3", "Table 3 (timing)", C.compute_table3, repeats,
+               st.sub("table3", "Table 3"))
+
+    from hydrodrive.reproduce import figures as F
+
+    st.report("drawing the figures")
+    t0 = time.perf_counter()
+    sources = {"fig10": (f10, _caption_fig10, F.fig10), "fig11": (f11, _caption_fig11, F.fig11),
+               "fig14": (f14, _caption_fig14, F.fig14), "fig15": (f14, _caption_fig15, F.fig15)}
+    pngs: dict[str, bytes] = {}
+    infos: list[FigureInfo] = []
+    for i, (key, fname, paper_fig) in enumerate(FIGURES):
+        if key in sources:
+            d, cap_fn, draw = sources[key]
+            title, caption = cap_fn(d)
+            fig = draw(d)
+            numbers = d["numbers"]
+        else:
+            d = f16[key]
+            title, caption = _caption_fig16_18(key, d)
+            fig = F.fig16_18(d, quantity=_FIG16_18[key][3], title=title)
+            numbers = d["numbers"]
+        pngs[key] = F.png_bytes(fig)
+        infos.append(FigureInfo(key, fname, paper_fig, title, caption, jsonable(numbers)))
+        st.report(f"drawing the figures ({paper_fig})", st.WEIGHTS["draw"] * (i + 1)
+                  / len(FIGURES))
+    elapsed["draw"] = time.perf_counter() - t0
+    st.finish("draw", "figures drawn")
+
+    from hydrodrive import __version__
+
+    case_of = {"fig10": f10["case"], "fig11": None, "fig14": f14["case"],
+               "fig15": f14["case"], **{k: v["case"] for k, v in f16.items()}}
+    files = ["report.html", "report.md", "report.json", *(fn for _, fn, _ in FIGURES)]
+    elapsed["total_compute"] = time.perf_counter() - t_start
+    data = jsonable({
+        "report": REPORT_ID,
+        "title": "Analysis of Underlapped Symmetrically Ported Valve Controlled Asymmetric "
+                 "Cylinder Drive — the paper's results recomputed",
+        "hydrodrive_version": __version__,
+        "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "machine": t3["machine"],
+        "repeats": repeats,
+        "elapsed_s": elapsed,
+        "preset": C.preset_summary(),
+        "table1": {"rows": t1["rows"], **t1["numbers"]},
+        "table2": {"rows": t2["rows"], **t2["numbers"]},
+        "table3": {"rows": t3["rows"], "summary": t3["summary"], **t3["numbers"]},
+        "figures": {
+            info.key: {
+                "file": info.file, "paper": info.paper, "title": info.title,
+                "caption": info.caption,
+                "case": None if case_of[info.key] is None else case_of[info.key].name,
+                "why": None if case_of[info.key] is None else case_of[info.key].why,
+                "numbers": info.numbers,
+            } for info in infos
+        },
+        "files": files,
+    })
+
+    from hydrodrive._io import atomic_write_bytes, atomic_write_text
+    from hydrodrive.reproduce import render as H
+
+    st.report("writing the files")
+    tmp = _make_tmp(out)
+    try:
+        for info in infos:
+            atomic_write_bytes(tmp / info.file, pngs[info.key])
+        atomic_write_text(tmp / "report.md", H.render_markdown(data, infos))
+        atomic_write_text(tmp / "report.html", H.render_html(data, infos, pngs))
+        atomic_write_text(tmp / "report.json",
+                          json.dumps(data, indent=1, allow_nan=False, ensure_ascii=False) + "\n")
+        _swap(tmp, out, force)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    st.finish("write", "report written")
+    return ReportData(out, tuple(files), data, tuple(infos), time.perf_counter() - t_start)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import typer
 
 from hydrodrive.cli import app
@@ -42,6 +44,135 @@ def xfactor(
         ("ratio_to_exact_vectorised", "× exact (vectorised)", ".1f"),
     ]
     emit(rows, cols, fmt, "hydrodrive bench xfactor (best of runs, points in the underlap)")
+
+
+_SIM_COLUMNS = [
+    ("case", "case", ""),
+    ("variant", "variant", ""),
+    ("wall_ms", "wall ms", ".3f"),
+    ("call_ms", "call ms", ".3f"),
+    ("realtime_factor", "× real time", ".0f"),
+    ("n_steps", "steps", ""),
+    ("n_rhs", "RHS", ""),
+    ("x_final_mm", "x end mm", ".6f"),
+    ("err_final_um", "|x−ref| µm", ".2g"),
+    ("paper_s", "paper s", ".2f"),
+    ("ratio_numerical_exact", "num/exact", ".2f"),
+    ("paper_ratio_numerical_exact", "paper", ".2f"),
+    ("ratio_scipy_compiled", "scipy/comp", ".1f"),
+    ("ok", "target", ""),
+]
+
+
+def _sim_display(rows: list[dict]) -> list[dict]:
+    """Rows in display units (ms, mm, µm) for the rich table."""
+    out = []
+    for r in rows:
+        d = dict(r)
+        d["wall_ms"] = r["wall_s"] * 1e3
+        d["call_ms"] = r["call_s"] * 1e3
+        d["x_final_mm"] = r["x_final_m"] * 1e3
+        d["err_final_um"] = r["err_final_m"] * 1e6
+        if r["target"]:
+            d["ok"] = "ok" if r["meets_realtime"] and r["meets_error"] else "MISSED"
+        else:
+            d["ok"] = "-"
+        for key in ("paper_s", "ratio_numerical_exact", "paper_ratio_numerical_exact",
+                    "ratio_scipy_compiled"):
+            if d[key] is None:
+                d[key] = ""
+        out.append(d)
+    return out
+
+
+@bench_app.command("sim")
+def sim(
+    repeats: int = typer.Option(5, "--repeats", help="Timed runs per variant; the best is kept."),
+    rtol: float = typer.Option(1e-6, "--rtol", help="Relative tolerance of the timed runs."),
+    no_scipy: bool = typer.Option(False, "--no-scipy", help="Skip the scipy solve_ivp baseline."),
+    scipy_method: str = typer.Option("LSODA", "--scipy-method", help="solve_ivp method."),
+    case: Annotated[list[str] | None, typer.Option(
+        "--case", help="square, sawtooth or underlap-sine (repeatable); default all."
+    )] = None,
+    fmt: str = typer.Option("table", "--format", help="table, csv or json."),
+) -> None:
+    """The paper's Table 3: both models, numerical vs exact X, scipy baseline, vs targets."""
+    from hydrodrive.cli.xfactor import _check_format, emit
+    from hydrodrive.errors import ParameterError
+
+    _check_format(fmt)
+    if repeats < 1:
+        raise ParameterError("--repeats", repeats, "must be an integer >= 1")
+    import math
+
+    if not (math.isfinite(rtol) and 0.0 < rtol <= 0.1):
+        raise ParameterError("--rtol", rtol, "must be a number in (0, 0.1]")
+    import sys
+
+    from hydrodrive.bench.sim import TARGET_ERROR, TARGET_REALTIME, machine, meets_targets, table3
+
+    progress = None
+    if sys.stderr.isatty():
+
+        def progress(done: int, total: int, label: str) -> None:
+            typer.echo(f"[{done}/{total}] {label}", err=True)
+
+    rows = table3(repeats=repeats, rtol=rtol, cases=case or None, include_scipy=not no_scipy,
+                  scipy_method=scipy_method, progress=progress)
+    m = machine()
+    check = meets_targets(rows)
+    header = (
+        f"machine: {m['platform']}, {m['cpu_model'] or 'CPU model unknown'}, {m['cpu_count']} CPUs"
+        + (f" ({m['cpu_affinity']} usable)" if m["cpu_affinity"] else "")
+        + f"; python {m['python']}, hydrodrive {m['hydrodrive']}, numba {m['numba']}, "
+        f"numpy {m['numpy']}, scipy {m['scipy']}"
+    )
+    lines = []
+    for r in rows:
+        if r["variant"] == "generalised-numerical" and r["ratio_numerical_exact"] is not None:
+            lines.append(
+                f"{r['case']}: numerical/exact X = {r['ratio_numerical_exact']:.2f}× "
+                f"(paper {r['paper_ratio_numerical_exact']:.2f}×)"
+            )
+        if r["ratio_scipy_compiled"] is not None:
+            lines.append(
+                f"{r['case']}: {r['solver']}/compiled ({r['model']}) = "
+                f"{r['ratio_scipy_compiled']:.1f}×"
+            )
+    if check["met"]:
+        verdict = (
+            f"targets met: all {check['checked']} target rows ≥ {TARGET_REALTIME:.0f}× real time "
+            f"(min {check['min_realtime_factor']:.0f}×) and final position within "
+            f"{TARGET_ERROR * 1e6:g} µm (max {check['max_err_final_m'] * 1e6:.3g} µm)"
+        )
+    else:
+        verdict = (
+            f"targets NOT met: {len(check['misses'])} of {check['checked']} target rows miss "
+            f"(≥ {TARGET_REALTIME:.0f}× real time, ≤ {TARGET_ERROR * 1e6:g} µm): "
+            + "; ".join(f"{x['case']}/{x['variant']}: {', '.join(x['missed'])}"
+                        for x in check["misses"])
+        )
+    if check["min_realtime_factor_call"] is not None:
+        verdict += (
+            f"; whole simulate() call: min {check['min_realtime_factor_call']:.0f}× real time "
+            "(for information; the target is on the integration time)"
+        )
+    if fmt != "table":
+        typer.echo(header, err=True)
+        emit(rows, [], fmt, "")
+        for line in lines:
+            typer.echo(line, err=True)
+        typer.echo(verdict, err=True)
+        return
+    typer.echo(header)
+    title = (
+        f"hydrodrive bench sim: the paper's Table 3 cases, rtol {rtol:g}, best of {repeats} "
+        "(wall = integration only, call = the whole simulate())"
+    )
+    emit(_sim_display(rows), _SIM_COLUMNS, fmt, title)
+    for line in lines:
+        typer.echo(line)
+    typer.echo(verdict)
 
 
 app.add_typer(bench_app, name="bench")

@@ -38,10 +38,12 @@ def _root(
 
 
 def _register() -> None:
-    # One line per command module; each module adds its commands to `app`.
-    from hydrodrive.cli import xfactor as _xfactor  # noqa: F401  (issue 2)
-    from hydrodrive.cli import bench as _bench  # noqa: F401  (issues 2, 3)
-    from hydrodrive.cli import run as _run  # noqa: F401  (issue 4)
+    """Import the command modules, in the order their commands appear in ``--help``; each
+    module adds its commands to ``app`` when imported."""
+    from importlib import import_module
+
+    for name in ("run", "reproduce", "xfactor", "bench"):
+        import_module(f"hydrodrive.cli.{name}")
 
 
 _register()

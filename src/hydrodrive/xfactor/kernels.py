@@ -53,6 +53,11 @@ def x_exact(av1: float, av2: float, gamma: float) -> float:
     For r > 1 numerator and denominator are divided by r⁴ and written in ρ = 1/r, so the
     form stays finite as av2 → 0. Every term is positive for r, t > 0 (no cancellation).
     """
+    # the ends, exactly: Av2 = 0 is fully extending (X = 1), Av1 = 0 fully retracting (X = γ²)
+    if av2 == 0.0 and av1 > 0.0:
+        return 1.0
+    if av1 == 0.0 and av2 > 0.0:
+        return gamma * gamma
     t = math.sqrt(gamma)
     t3 = gamma * t
     t4 = gamma * gamma
@@ -331,25 +336,27 @@ def x_by_method(av1: float, av2: float, gamma: float, method_code: int) -> float
 # --- numpy ufuncs over the kernels (the vectorised API's loop bodies) -------------------------
 # Kept in this module on purpose: numba's cache is invalidated only when the file of the
 # decorated function changes, so ufuncs living elsewhere would keep stale inlined kernels.
-_SIG = ["float64(float64, float64, float64)"]
+# Without a signature, numba.vectorize builds a lazy DUFunc: nothing is compiled (or loaded
+# from the cache) at import, which kept 0.55 s off every process start; the float64 loop is
+# compiled (or loaded) on the first call.
 
 
-@numba.vectorize(_SIG, cache=True)
+@numba.vectorize(cache=True)
 def exact_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
     return x_exact(av1, av2, gamma)
 
 
-@numba.vectorize(_SIG, cache=True)
+@numba.vectorize(cache=True)
 def quartic_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
     return x_quartic(av1, av2, gamma)
 
 
-@numba.vectorize(_SIG, cache=True)
+@numba.vectorize(cache=True)
 def quartic_exact_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
     return x_quartic_exact(av1, av2, gamma)
 
 
-@numba.vectorize(_SIG, cache=True)
+@numba.vectorize(cache=True)
 def numerical_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
     return x_numerical(av1, av2, gamma)
 

@@ -17,7 +17,10 @@ import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path", "atomic_write", "atomic_write_bytes", "atomic_write_text"]
+__all__ = [
+    "atomic_path", "atomic_write", "atomic_write_bytes", "atomic_write_text", "jsonable",
+    "make_temp_dir", "replace_dir",
+]
 
 
 def _umask() -> int:
@@ -167,3 +170,58 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, encoding: str = "
         The destination path.
     """
     return atomic_write_bytes(path, text.encode(encoding))
+
+
+def make_temp_dir(dest: Path) -> Path:
+    """A new empty folder beside ``dest`` (same parent, so a rename can swap it in), with
+    the permissions of a normally created folder (not mkdtemp's private 0o700)."""
+    dest = Path(dest)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.tmp-", dir=dest.parent))
+    os.chmod(tmp, 0o777 & ~_umask())
+    return tmp
+
+
+def replace_dir(tmp: Path, dest: Path) -> None:
+    """Move the finished folder ``tmp`` to ``dest`` by renames only.
+
+    An existing ``dest`` is first renamed aside, then ``tmp`` takes its name, and only then is
+    the old folder removed; if the second rename fails the old folder is put back. At every
+    moment ``dest`` is either the complete old folder or the complete new one.
+    """
+    import shutil
+    import uuid
+
+    tmp, dest = Path(tmp), Path(dest)
+    if not (dest.exists() or dest.is_symlink()):
+        os.rename(tmp, dest)
+        return
+    old = dest.parent / f".{dest.name}.old-{uuid.uuid4().hex[:8]}"
+    os.rename(dest, old)
+    try:
+        os.rename(tmp, dest)
+    except BaseException:
+        os.rename(old, dest)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def jsonable(obj):
+    """``obj`` made strict-JSON-safe: numpy scalars as Python numbers, tuples as lists,
+    NaN/inf as None, anything else that is not a number as its ``str``."""
+    import math
+
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if obj is None or isinstance(obj, bool | str):
+        return obj
+    if isinstance(obj, int):
+        return int(obj)
+    if type(obj).__module__ == "numpy" and "int" in type(obj).__name__:
+        return int(obj)
+    try:
+        x = float(obj)
+    except (TypeError, ValueError):
+        return str(obj)
+    return x if math.isfinite(x) else None

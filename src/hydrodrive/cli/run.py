@@ -19,6 +19,7 @@ from typing import Annotated, Any
 
 import typer
 
+from hydrodrive._io import jsonable, replace_dir
 from hydrodrive.cli import app
 
 __all__ = ["check", "presets", "run"]
@@ -98,7 +99,7 @@ def run(
         with _Progress(quiet) as progress:
             result = sc.run(progress=progress)
         written = _write_all(tmp, result, sc, fmt.value, out)
-        _swap(tmp, out)
+        replace_dir(tmp, out)
     except OSError as exc:
         _remove(tmp)
         raise _fs_error("output", out, exc) from None
@@ -111,7 +112,6 @@ def run(
 
 def _prepare(out: Path, force: bool) -> Path:
     """Check the output folder and create the temporary folder beside it."""
-    import tempfile
 
     from hydrodrive.errors import ParameterError
 
@@ -131,11 +131,9 @@ def _prepare(out: Path, force: bool) -> Path:
             break
     try:
         parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=parent))
-        mask = os.umask(0o022)
-        os.umask(mask)
-        os.chmod(tmp, 0o777 & ~mask)  # a normal folder, not mkdtemp's private 0o700
-        return tmp
+        from hydrodrive._io import make_temp_dir
+
+        return make_temp_dir(out)
     except OSError as exc:
         raise _fs_error("output", out, exc) from None
 
@@ -173,46 +171,7 @@ def _summary_json(result: Any, sc: Any, files: list[str], out: Path) -> str:
         "output": str(out),
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     })
-    return json.dumps(_finite(summary), indent=2, allow_nan=False) + "\n"
-
-
-def _finite(obj: Any) -> Any:
-    """`obj` with NaN/inf replaced by None and numpy scalars by Python numbers."""
-    import math
-
-    if isinstance(obj, dict):
-        return {str(k): _finite(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, bool) or obj is None or isinstance(obj, str):
-        return obj
-    if isinstance(obj, int):
-        return obj
-    try:
-        x = float(obj)
-    except (TypeError, ValueError):
-        return repr(obj)
-    if isinstance(obj, float) or type(obj).__module__ == "numpy":
-        return x if math.isfinite(x) else None
-    return repr(obj)
-
-
-def _swap(tmp: Path, out: Path) -> None:
-    """Move the finished `tmp` folder to `out`, replacing an old `out` by renames only."""
-    import shutil
-    import uuid
-
-    if not out.exists():
-        os.rename(tmp, out)
-        return
-    old = out.parent / f".{out.name}.old-{uuid.uuid4().hex[:8]}"
-    os.rename(out, old)
-    try:
-        os.rename(tmp, out)
-    except BaseException:
-        os.rename(old, out)
-        raise
-    shutil.rmtree(old, ignore_errors=True)
+    return json.dumps(jsonable(summary), indent=2, allow_nan=False) + "\n"
 
 
 def _remove(tmp: Path) -> None:
@@ -299,7 +258,7 @@ def check(
     if fmt is ListFormat.json:
         import json
 
-        typer.echo(json.dumps(_finite(resolved), indent=2, allow_nan=False))
+        typer.echo(json.dumps(jsonable(resolved), indent=2, allow_nan=False))
         return
     rows = [(path, _fmt_value(d["value"]), d["unit"], "set" if d["changed"] else "")
             for path, d in resolved["drive"].items()]
@@ -404,7 +363,7 @@ def presets(
 
         prov = P.provenance(name)
         typer.echo(json.dumps(
-            [{"field": f, "value": _finite(prov[f][0]), "unit": u, "source": s,
+            [{"field": f, "value": jsonable(prov[f][0]), "unit": u, "source": s,
               "description": d} for f, _, u, s, d in rows], indent=2, allow_nan=False))
     elif fmt is ListFormat.csv:
         _csv_out(header, rows)

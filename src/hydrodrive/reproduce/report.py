@@ -16,17 +16,14 @@ else is never deleted).
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
-import tempfile
 import time
-import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
+from hydrodrive._io import jsonable, make_temp_dir, replace_dir
 from hydrodrive.errors import ParameterError
 
 __all__ = ["FIGURES", "REPORT_ID", "FigureInfo", "ReportData", "build_report"]
@@ -168,49 +165,17 @@ def _replaceable(out: Path) -> bool:
 
 def _make_tmp(out: Path) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
-    mask = os.umask(0o022)
-    os.umask(mask)
-    os.chmod(tmp, 0o777 & ~mask)  # a normal folder, not mkdtemp's private 0o700
-    return tmp
+    return make_temp_dir(out)
 
 
 def _swap(tmp: Path, out: Path, force: bool) -> None:
     """Move the finished `tmp` over `out` by renames only (the old report is removed last)."""
-    if not (out.exists() or out.is_symlink()):
-        os.rename(tmp, out)
-        return
-    check_output(out, force)  # it may have appeared while the report was being computed
-    old = out.parent / f".{out.name}.old-{uuid.uuid4().hex[:8]}"
-    os.rename(out, old)
-    try:
-        os.rename(tmp, out)
-    except BaseException:
-        os.rename(old, out)
-        raise
-    shutil.rmtree(old, ignore_errors=True)
+    if out.exists() or out.is_symlink():
+        check_output(out, force)  # it may have appeared while the report was being computed
+    replace_dir(tmp, out)
 
 
 # --------------------------------------------------------------------------- JSON
-def jsonable(obj: Any) -> Any:
-    """`obj` with numpy scalars as Python numbers, tuples as lists, NaN/inf as None."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [jsonable(v) for v in obj]
-    if obj is None or isinstance(obj, bool | str):
-        return obj
-    if isinstance(obj, int) and not isinstance(obj, bool):
-        return int(obj)
-    try:
-        x = float(obj)
-    except (TypeError, ValueError):
-        return str(obj)
-    if type(obj).__module__ == "numpy" and "int" in type(obj).__name__:
-        return int(obj)
-    return x if math.isfinite(x) else None
-
-
 # ------------------------------------------------------------------------ captions
 def _f(x: float, spec: str) -> str:
     return "–" if x is None else format(x, spec)

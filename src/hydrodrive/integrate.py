@@ -207,7 +207,10 @@ def integrate_segment(
         if t + 1.01 * h >= t_b:
             h = t_b - t
             last = True
-        if h < 1e-14 * max(abs(t), 1.0):
+        if h < 1e-14 * max(abs(t), 1.0) and not last:
+            # (a last step this short is the sliver left before a breakpoint closer than the
+            # time resolution, e.g. a step at t0 = 1e-50 s: taken as an ordinary step, whose
+            # error is O(h^2), not reported as a step-size failure)
             stats[ST_STATUS] = STEP_TOO_SMALL
             break
         if not stiff_method:
@@ -252,7 +255,7 @@ def integrate_segment(
                 else:
                     for i in range(n):
                         jac[i, j] = 0.0
-            dt = 1.4901161193847656e-08 * max(abs(t), h)
+            dt = 1.4901161193847656e-08 * max(abs(t), h, 1e-300)  # > 0 for a sliver at t = 0
             rhs(t + dt, t_ref, y, P, IP, terms, table, fterms, ftable, ctrl, k2)
             for i in range(n):
                 fdt[i] = (k2[i] - f0[i]) / dt

@@ -261,6 +261,16 @@ def _run_scipy(system, y0, t_end, _solver, scipy_method, rtol, atol_v, t_grid, m
     chunked = progress is not None or max_wall_time is not None
     for a, b, tref, restart in _segments(system, t_end, chunked):
         n_restart += int(restart)
+        if b - a <= 1e-14 * max(abs(a), 1.0):
+            # a sliver before a breakpoint closer than the time resolution (a step at
+            # t0 = 5e-324 s): nothing to integrate, the state carries over (solve_ivp hangs
+            # (LSODA) or fails (Radau) on such a span)
+            if t_grid is not None:
+                t_eval = t_grid[(t_grid > a) & (t_grid <= b)]
+                ts_l.append(t_eval)
+                ys_l.append(np.repeat(y[None, :], t_eval.size, axis=0))
+                tr_l.append(np.full(t_eval.shape, tref))
+            continue
 
         def f(t, yy, _tref=tref):
             dy = np.empty(L.N_STATES)

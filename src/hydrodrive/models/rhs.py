@@ -151,8 +151,14 @@ def _hydraulics(t, t_ref, y, P, IP, terms, table, ctrl):
             h = 1e-3 * max(abs(P[P_LAP_PA]), abs(P[P_LAP_AT]), 1e-7)
             xc = spool_command(u, P[P_GAIN], P[P_SSTROKE])
             dxs, _ = valve_rhs(xc, xs, y[S_VS], IP[I_ORDER], P[P_TAU], P[P_WN], P[P_ZETA])
-            xp = _x_factor_at(xs + h, P, IP)[2]
-            xm = _x_factor_at(xs - h, P, IP)[2]
+            # The derivative is taken of the exact X whatever the X method: the paper's
+            # quartic is off by ~1e-3 near the underlap ends and more beyond them (r -> 0 or ∞
+            # with a radial clearance; docs/xfactor.md), and the 1/h of this difference
+            # turned that into RHS noise that stalled the integrator.
+            pp = _spool_areas(xs + h, P)
+            pm = _spool_areas(xs - h, P)
+            xp = x_by_method(0.5 * (pp[0] + pp[1]), 0.5 * (pp[2] + pp[3]), gamma, 0)
+            xm = x_by_method(0.5 * (pm[0] + pm[1]), 0.5 * (pm[2] + pm[3]), gamma, 0)
             dxdt = (xp - xm) / (2.0 * h) * dxs
         dpa = ple_rhs(qle, v, P[P_AE], gamma, v1, v2, b1, b2, psr, dxdt)
         dpb = 0.0

@@ -70,6 +70,9 @@ class System:
     def initial_state(self, x0: float | None = None) -> np.ndarray:
         """At rest, spool at null, pressures from eqs 21-22 balancing the external force.
 
+        Fundamental model: a chamber that eqs 21-22 would put below tank (an overrunning
+        load the null cannot hold) starts at tank pressure, the other balancing the force.
+
         Parameters
         ----------
         x0 : float or None
@@ -101,6 +104,15 @@ class System:
         if self.model == "generalised":
             y[L.S_PA] = ple
         else:
+            # An overrunning load the null cannot hold makes eqs 21-22 put a chamber below
+            # tank, even below p_cav, where B_e ~ 0 would freeze that chamber's pressure for
+            # the whole run. Start that chamber at tank pressure instead and let the other
+            # one balance the force (P1·A1 − P2·A2 = F_ext, still at rest).
+            a1, a2 = P[L.P_A1], P[L.P_A2]
+            if p1r < 0.0:
+                p1r, p2r = 0.0, (p2r * a2 - p1r * a1) / a2
+            elif p2r < 0.0:
+                p1r, p2r = (p1r * a1 - p2r * a2) / a1, 0.0
             y[L.S_PA] = pt + p1r
             y[L.S_PB] = pt + p2r
         return y

@@ -28,6 +28,8 @@ from numba import njit
 
 ALPHA_NUCLEI = 1e-5  # [-] undissolved gas always present (cavitation nuclei)
 P_SMOOTH = 100.0  # [Pa] width of the softplus that keeps the gas pressure positive
+PG_TINY = 1e-100  # [Pa] below this gas pressure B_e is its limit p_g (formula would be 0/0)
+PG_FLOOR = 1e-200  # [Pa] floor of B_e there, so that V/B_e stays finite
 
 
 @njit(cache=True, error_model="numpy")
@@ -68,5 +70,10 @@ def bulk_modulus(p: float, bulk: float, air_fraction: float, p_cav: float) -> fl
         Effective bulk modulus [Pa], > 0, -> 0 as p -> p_cav.
     """
     pg = gas_pressure(p, p_cav)
+    if pg < PG_TINY:
+        # Far below p_cav the softplus underflows (to exactly 0 below p_cav − 74.5 kPa, where
+        # the formula gave 0/0 = NaN); the formula's limit as p_g -> 0 is B_e = p_g (the gas
+        # alone, continuous here to 1e-100 relative), floored so B_e stays > 0.
+        return max(pg, PG_FLOOR)
     alpha = (air_fraction + ALPHA_NUCLEI) * (-p_cav) / pg
     return (1.0 + alpha) / (1.0 / bulk + alpha / pg)

@@ -11,15 +11,15 @@ case            model        solver      rtol 1e-4  1e-6 / 1e-8
 ==============  ===========  ==========  =========  =========
 square          generalised  rk45        4.0e-7     3.3e-8 / 1.5e-9
 square          generalised  rosenbrock  9.5e-8     5.1e-9 / 1.8e-10
-square          fundamental  rk45        1.2e-6     8.1e-8 / 1.1e-9
+square          fundamental  rk45        1.9e-7     8.1e-8 / 1.1e-9
 square          fundamental  rosenbrock  9.2e-9     6.3e-9 / 3.3e-10
-sawtooth        generalised  rk45        2.0e-6     6.3e-8 / 5.6e-10
+sawtooth        generalised  rk45        5.5e-7     6.3e-8 / 5.6e-10
 sawtooth        generalised  rosenbrock  1.1e-6     2.7e-8 / 7.6e-10
-sawtooth        fundamental  rk45        4.8e-7     2.5e-8 / 9.8e-10
+sawtooth        fundamental  rk45        7.1e-7     2.5e-8 / 9.8e-10
 sawtooth        fundamental  rosenbrock  1.9e-7     3.4e-8 / 5.0e-10
-underlap-sine   generalised  rk45        3.3e-6     3.2e-10 / 3.5e-12
+underlap-sine   generalised  rk45        4.3e-7     2.9e-10 / 3.5e-12
 underlap-sine   generalised  rosenbrock  1.7e-7     2.9e-9 / 2.0e-10
-underlap-sine   fundamental  rk45        2.6e-8     1.1e-9 / 1.3e-11
+underlap-sine   fundamental  rk45        2.1e-7     1.9e-9 / 1.3e-11
 underlap-sine   fundamental  rosenbrock  4.2e-7     1.6e-8 / 8.1e-10
 ==============  ===========  ==========  =========  =========
 

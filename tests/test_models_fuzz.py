@@ -102,9 +102,6 @@ def test_random_drives_and_commands_stay_finite(drive, command, model, t_end, x0
     # x_rate=True needs X(xs) continuous; with no clearance and Av1 = Av2 = 0 somewhere (zero
     # lap or overlap) X jumps and dX/dt is an impulse (see test_x_rate_with_a_jumping_x)
     x_rate = x_rate and _x_continuous(drive)
-    # the quartic kernels divide by zero at r = 1 for 1 < γ ≤ 1 + 1e-10 (strict xfail below)
-    if x_factor.startswith("quartic") and 0.0 < abs(drive.gamma - 1.0) < 1e-6:
-        x_factor = "exact"
     r = hd.simulate(drive, command, t_end, model=model, x0=x0_frac * drive.cylinder.stroke,
                     x_rate=x_rate, x_factor=x_factor, solver=solver)
     assert r.stats.success and r.t[-1] == pytest.approx(t_end, rel=1e-12)
@@ -146,17 +143,18 @@ def _x_continuous(drive):
     return drive.ports.radial_clearance > 0.0 or max(pa, bt) + max(at, pb) > 0.0
 
 
-@pytest.mark.xfail(strict=True, raises=ZeroDivisionError, reason=(
-    "xfactor kernels (not models/): x_quartic and x_quartic_exact divide by zero at r = 1 "
-    "when 1 < γ ≤ 1 + 1e-10 (eq 40's coefficients degenerate; only γ == 1.0 is special-"
-    "cased), so simulate() dies with a bare ZeroDivisionError at the null start; found by "
-    "the fuzz with a2 = a1/γ rounding to γ = 1 + 2.2e-16"))
+# Found by the fuzz (a2 = a1/γ rounding to γ = 1 + 2.2e-16): the quartic kernels divided by
+# zero at r = 1 for 1 < γ ≤ 1 + 1e-10; they now return the exact form within 1e-8 of γ = 1.
 @pytest.mark.parametrize("x_factor", ["quartic", "quartic-exact"])
 def test_quartic_x_near_gamma_one(x_factor):
     a1 = BASE.cylinder.a1
     drive = BASE.replace(**{"cylinder.a2": a1 / (1.0 + 1e-12)})
     r = hd.simulate(drive, 1.0, 0.01, x_factor=x_factor)
     assert np.all(np.isfinite(r.X))
+    # X is confined to [1, γ²] (γ² − 1 = 2e-12 here): within rounding of both ends
+    assert np.all((r.X >= 1.0 - 1e-15) & (r.X <= drive.gamma**2 + 1e-15))
+    for av1, av2 in ((1.0, 1.0), (1.0, 0.3), (0.2, 1.0)):
+        assert 1.0 - 1e-15 <= hd.x_factor(av1, av2, drive.gamma, method=x_factor) <= 1.0 + 3e-12
 
 
 @pytest.mark.xfail(strict=True, raises=SimulationError, reason=(

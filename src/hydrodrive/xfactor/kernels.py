@@ -182,9 +182,12 @@ def eq48_share_kernel(gamma: float) -> float:
 
 @numba.njit(cache=True)
 def _quartic_pick(av1: float, av2: float, gamma: float, s_switch: float) -> float:
-    # Ends and γ = 1, where eq 40 degenerates: the physical values (eqs 17-20).
-    if gamma == 1.0:
-        return 1.0
+    # Ends and γ = 1, where eq 40 degenerates: the physical values (eqs 17-20). Within 1e-8
+    # of γ = 1 eq 40's coefficients cancel to nothing (division by zero at r = 1 for
+    # γ = 1 + 2e-16) while X is confined to [1, γ²], a band of width < 3e-8: there the
+    # exact form is returned.
+    if abs(gamma - 1.0) < 1e-8:
+        return x_exact(av1, av2, gamma)
     if av2 == 0.0 and av1 > 0.0:
         return 1.0
     if av1 == 0.0 and av2 > 0.0:

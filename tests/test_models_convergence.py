@@ -4,22 +4,24 @@ The three timed cases of the paper's Table 3 (reproduce/cases.py: square, sawtoo
 underlap sine; 2 s each), both models. Reference: DOPRI5 ("rk45") at rtol 1e-11, itself
 checked against the Rosenbrock pair at rtol 1e-11 (they agree to ≤ 1e-11 m, measured).
 
-Measured final-position errors against the reference [m] (this machine):
+Measured largest position errors at the restart-segment ends (the breakpoints and t_end)
+against the reference [m] (this machine, `pytest -s`; the final position alone can be
+accidentally close: square/fundamental/rk45 at rtol 1e-4 gave 1.7e-8 at t_end):
 
 ==============  ===========  ==========  =========  =========
 case            model        solver      rtol 1e-4  1e-6 / 1e-8
 ==============  ===========  ==========  =========  =========
-square          generalised  rk45        4.0e-7     3.3e-8 / 1.5e-9
-square          generalised  rosenbrock  9.5e-8     5.1e-9 / 1.8e-10
-square          fundamental  rk45        1.9e-7     8.1e-8 / 1.1e-9
-square          fundamental  rosenbrock  9.2e-9     6.3e-9 / 3.3e-10
+square          generalised  rk45        8.6e-7     3.3e-8 / 1.5e-9
+square          generalised  rosenbrock  1.1e-7     5.1e-9 / 1.8e-10
+square          fundamental  rk45        6.7e-7     8.1e-8 / 1.1e-9
+square          fundamental  rosenbrock  1.0e-7     6.3e-9 / 3.3e-10
 sawtooth        generalised  rk45        5.5e-7     6.3e-8 / 5.6e-10
 sawtooth        generalised  rosenbrock  1.1e-6     2.7e-8 / 7.6e-10
-sawtooth        fundamental  rk45        7.1e-7     2.5e-8 / 9.8e-10
+sawtooth        fundamental  rk45        1.2e-6     2.5e-8 / 1.4e-9
 sawtooth        fundamental  rosenbrock  1.9e-7     3.4e-8 / 5.0e-10
 underlap-sine   generalised  rk45        4.3e-7     2.9e-10 / 3.5e-12
 underlap-sine   generalised  rosenbrock  1.7e-7     2.9e-9 / 2.0e-10
-underlap-sine   fundamental  rk45        2.1e-7     1.9e-9 / 1.3e-11
+underlap-sine   fundamental  rk45        2.6e-8     1.1e-9 / 1.3e-11
 underlap-sine   fundamental  rosenbrock  4.2e-7     1.6e-8 / 8.1e-10
 ==============  ===========  ==========  =========  =========
 
@@ -35,6 +37,7 @@ import numpy as np
 import pytest
 
 import hydrodrive as hd
+from hydrodrive import commands
 from hydrodrive.reproduce import cases
 
 MODELS = ("generalised", "fundamental")
@@ -59,6 +62,25 @@ def _final_x(name, model, rtol, solver):
                        solver=solver).x[-1]
 
 
+def _x_at_restarts(res, times):
+    """Positions at the given times, which must be solver states (restart-segment ends: with
+    output_dt=None every accepted step, and so every segment end, is an output sample)."""
+    i = np.searchsorted(res.t, times - 1e-12)
+    assert np.allclose(res.t[i], times, rtol=0, atol=1e-12)
+    return res.x[i]
+
+
+def _restart_error(name, model, rtol, solver):
+    """Largest position error [m] over the ends of all restart segments (the command's
+    breakpoints and t_end). One final position can be accidentally close to the reference
+    (errors of the segments cancel); the largest over several checkpoints cannot."""
+    c = _case(name)
+    times = np.append(commands.breakpoints(c.command, c.t_end), c.t_end)
+    res = hd.simulate(c.drive, c.command, c.t_end, model=model, rtol=rtol, solver=solver)
+    ref = _reference(name, model)
+    return float(np.max(np.abs(_x_at_restarts(res, times) - _x_at_restarts(ref, times))))
+
+
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("name", list(CASES))
 def test_reference_solvers_agree(name, model):
@@ -74,8 +96,7 @@ def test_reference_solvers_agree(name, model):
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("name", list(CASES))
 def test_final_position_converges_as_rtol_shrinks(name, model, solver):
-    ref = _reference(name, model).x[-1]
-    errs = [abs(_final_x(name, model, rtol, solver) - ref) for rtol in RTOLS]
+    errs = [_restart_error(name, model, rtol, solver) for rtol in RTOLS]
     print(f"\n{name:14s} {model:12s} {solver:10s} " + "  ".join(f"{e:.1e}" for e in errs))
     # Monotone-ish: each 100x tighter rtol may not make the error grow by more than 1.5x
     # (an adaptive solver's global error is not strictly monotone in rtol: step sequences

@@ -172,15 +172,10 @@ def test_x_rate_with_a_jumping_x():
     assert np.all(np.isfinite(r.ple))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "cavitation latch-up: a 1116 kg load hitting the rod-end stop at 0.57 m/s (300 bar, "
-    "γ = 1) drives P2 through p_cav within one accepted DOPRI5 step at rtol 1e-6; below "
-    "p_cav the softplus gas model has B_e ~ e^((p − p_cav)/P_SMOOTH) ≈ 1e-31 Pa, so the "
-    "state is absorbing: P2 stays at p_cav − 7.6 kPa for the rest of the run and the "
-    "trajectory is wrong (P1 at the end 3.4 MPa; rtol 1e-8 or solver='rosenbrock' give "
-    "P2 ≥ p_cav − 90 Pa and 15.9 MPa). Needs a cavitation model in which a numerical "
-    "overshoot below p_cav is not an astronomically large cavity (e.g. a restoring "
-    "vapour-release flow below p_cav), or step rejection there; found by the fuzz above"))
+# Found by the fuzz: a 1116 kg load hitting the rod-end stop at 0.57 m/s (300 bar, γ = 1)
+# drove P2 through p_cav within one accepted DOPRI5 step at rtol 1e-6; below p_cav B_e ~ 0,
+# so the overshoot froze (P2 stayed 7.6 kPa below p_cav, final P1 3.4 MPa instead of 15.9).
+# physics/fluid.cavitation_relaxation now returns such an overshoot to p_cav within ~0.1 ms.
 def test_violent_end_stop_impact_does_not_latch_below_p_cav():
     drive = BASE.replace(**{
         "valve.tau": 0.004744655606916113, "ports.w": 0.029296875, "ports.underlap": 0.0,

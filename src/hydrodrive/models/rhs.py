@@ -75,7 +75,7 @@ from hydrodrive.models.layout import (
 )
 from hydrodrive.physics.actuator import chamber_pressures, load_flow, ple_rhs
 from hydrodrive.physics.chambers import chamber_flows, chamber_rhs
-from hydrodrive.physics.fluid import bulk_modulus
+from hydrodrive.physics.fluid import bulk_modulus, cavitation_relaxation
 from hydrodrive.physics.load import endstop, friction
 from hydrodrive.physics.ports import port_areas
 from hydrodrive.physics.valve import spool_command, valve_rhs
@@ -178,6 +178,8 @@ def _hydraulics(t, t_ref, y, P, IP, terms, table, ctrl):
         b2 = bulk_modulus(p2, P[P_BULK], P[P_AIR], P[P_PCAV])
         ql = P[P_KLEAK] * (p1 - p2)
         dpa, dpb = chamber_rhs(q1, q2, v, P[P_A1], P[P_A2], v1, v2, b1, b2, ql)
+        dpa += cavitation_relaxation(p1, P[P_PCAV])
+        dpb += cavitation_relaxation(p2, P[P_PCAV])
         ple = ((p1 - pt) * P[P_A1] - (p2 - pt) * P[P_A2]) / P[P_AE]
         force = p1 * P[P_A1] - p2 * P[P_A2]
     return u, die, av1, av2, X, p1, p2, ple, q1, q2, dpa, dpb, force

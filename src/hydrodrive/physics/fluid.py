@@ -77,3 +77,27 @@ def bulk_modulus(p: float, bulk: float, air_fraction: float, p_cav: float) -> fl
         return max(pg, PG_FLOOR)
     alpha = (air_fraction + ALPHA_NUCLEI) * (-p_cav) / pg
     return (1.0 + alpha) / (1.0 / bulk + alpha / pg)
+
+
+TAU_CAV = 1e-4  # [s] relaxation time of a pressure driven below p_cav back to it
+
+
+@njit(cache=True, error_model="numpy")
+def cavitation_relaxation(p: float, p_cav: float) -> float:
+    """Pressure rate [Pa/s] that returns a pressure found below ``p_cav`` to it.
+
+    The gas model above makes p_cav an asymptote of the exact solution, but an integrator's
+    step can overshoot it; below p_cav the effective bulk modulus is ~0 and the overshoot
+    would freeze (the vapour cavity it stands for grows without bound). Physically the vapour
+    at p_cav condenses or the fluid column closes the cavity: this rate, (p_cav − p)/TAU_CAV
+    for p < p_cav and 0 above (continuous at p_cav), restores p_cav within a few TAU_CAV
+    (0.1 ms) and is added to each chamber's dP/dt in the fundamental model.
+
+    Parameters
+    ----------
+    p : float
+        Gauge pressure [Pa].
+    p_cav : float
+        Cavitation pressure, gauge [Pa].
+    """
+    return (p_cav - p) / TAU_CAV if p < p_cav else 0.0

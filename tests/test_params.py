@@ -262,7 +262,17 @@ def test_cross_component_tank_above_cavitation():
     assert Drive(supply=Supply(ps=1e5, pt=-0.5e5)).supply.pt == -0.5e5
     # the same check through replace, in either component
     with pytest.raises(ParameterError, match="supply.pt"):
-        Drive().replace(**{"fluid.p_cav": 1e3})
+        Drive().replace(**{"supply.pt": -0.96e5})
+    with pytest.raises(ParameterError, match="supply.pt"):
+        Drive(supply=Supply(ps=1e5, pt=-0.5e5)).replace(**{"fluid.p_cav": -0.4e5})
+
+
+def test_cavitation_pressure_is_below_atmospheric():
+    # the gas model takes −p_cav as the gas pressure at 0 bar gauge: p_cav >= 0 is meaningless
+    for bad in (0.0, 1e3):
+        with pytest.raises(ParameterError, match="fluid.p_cav") as info:
+            Drive().replace(**{"fluid.p_cav": bad})
+        assert "< 0" in str(info.value)
 
 
 @pytest.mark.parametrize("comp", list(COMPONENTS))

@@ -372,7 +372,8 @@ class Fluid(_Component):
         Entrained air volume fraction at atmospheric pressure [-]; 0 ≤ air_fraction < 1.
     p_cav : float
         Cavitation pressure, gauge [Pa]; pressures stay above it, smoothly. Must be above
-        absolute vacuum (-101325 Pa gauge) and below the tank pressure (checked in Drive).
+        absolute vacuum (-101325 Pa gauge), below atmospheric (< 0 gauge) and below the tank
+        pressure (checked in Drive).
     p_transition : float
         Laminar–turbulent transition pressure of the orifice blend [Pa]; > 0.
     """
@@ -393,7 +394,9 @@ class Fluid(_Component):
         self._check("cd", gt=0.0, le=1.0)
         self._check("bulk", gt=0.0)
         self._check("air_fraction", ge=0.0, lt=1.0)
-        self._check("p_cav", gt=P_VACUUM)
+        # below atmospheric: the gas model (physics/fluid.py) takes −p_cav as the gas
+        # pressure at 0 bar gauge, so it must be > 0
+        self._check("p_cav", gt=P_VACUUM, lt=0.0)
         self._check("p_transition", gt=0.0)
 
 

@@ -14,7 +14,7 @@ import math
 import numbers
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -272,87 +272,74 @@ class Step(Signal):
 
 
 @dataclass(frozen=True)
-class Square(Signal):
-    """``offset + amplitude`` on the first half of each period, ``offset - amplitude`` after."""
+class _Wave(Signal):
+    """A periodic wave ``offset + amplitude * shape`` with jumps (of value or slope) every
+    ``_jump_every`` of a period; subclasses set the name, the kind code and the shape."""
 
     amplitude: float
     frequency: float
     offset: float = 0.0
 
+    _label: ClassVar[str] = ""
+    _kind: ClassVar[int] = -1
+    _jump_every: ClassVar[float] = 1.0  # [periods]
+
     def __post_init__(self) -> None:
+        name = self._label
         _set(
             self,
-            amplitude=_real("square.amplitude", self.amplitude),
-            frequency=_real("square.frequency", self.frequency, "Hz", positive=True),
-            offset=_real("square.offset", self.offset),
+            amplitude=_real(f"{name}.amplitude", self.amplitude),
+            frequency=_real(f"{name}.frequency", self.frequency, "Hz", positive=True),
+            offset=_real(f"{name}.offset", self.offset),
         )
+
+    def _row(self, table_start: int) -> tuple[list[float], None]:
+        return [self._kind, self.amplitude, self.frequency, self.offset], None
+
+    def _own_breakpoints(self, t_end: float) -> np.ndarray:
+        return _grid(self._jump_every / self.frequency, t_end)
+
+
+@dataclass(frozen=True)
+class Square(_Wave):
+    """``offset + amplitude`` on the first half of each period, ``offset - amplitude`` after."""
+
+    _label: ClassVar[str] = "square"
+    _kind: ClassVar[int] = k.KIND_SQUARE
+    _jump_every: ClassVar[float] = 0.5
 
     def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
         half = np.floor(2.0 * self.frequency * t_ref)
         return self.offset + np.where(half % 2 == 0, self.amplitude, -self.amplitude)
 
-    def _row(self, table_start: int) -> tuple[list[float], None]:
-        return [k.KIND_SQUARE, self.amplitude, self.frequency, self.offset], None
-
-    def _own_breakpoints(self, t_end: float) -> np.ndarray:
-        return _grid(0.5 / self.frequency, t_end)
-
 
 @dataclass(frozen=True)
-class Sawtooth(Signal):
+class Sawtooth(_Wave):
     """Rises linearly from ``-amplitude`` to ``+amplitude`` over each period, then jumps back."""
 
-    amplitude: float
-    frequency: float
-    offset: float = 0.0
-
-    def __post_init__(self) -> None:
-        _set(
-            self,
-            amplitude=_real("sawtooth.amplitude", self.amplitude),
-            frequency=_real("sawtooth.frequency", self.frequency, "Hz", positive=True),
-            offset=_real("sawtooth.offset", self.offset),
-        )
+    _label: ClassVar[str] = "sawtooth"
+    _kind: ClassVar[int] = k.KIND_SAWTOOTH
+    _jump_every: ClassVar[float] = 1.0
 
     def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
         f = self.frequency
         n = np.floor(f * t_ref)
         return self.offset + self.amplitude * (2.0 * (f * t - n) - 1.0)
 
-    def _row(self, table_start: int) -> tuple[list[float], None]:
-        return [k.KIND_SAWTOOTH, self.amplitude, self.frequency, self.offset], None
-
-    def _own_breakpoints(self, t_end: float) -> np.ndarray:
-        return _grid(1.0 / self.frequency, t_end)
-
 
 @dataclass(frozen=True)
-class Triangle(Signal):
+class Triangle(_Wave):
     """Continuous triangle: ``-amplitude`` at t = 0, ``+amplitude`` at half period, back."""
 
-    amplitude: float
-    frequency: float
-    offset: float = 0.0
-
-    def __post_init__(self) -> None:
-        _set(
-            self,
-            amplitude=_real("triangle.amplitude", self.amplitude),
-            frequency=_real("triangle.frequency", self.frequency, "Hz", positive=True),
-            offset=_real("triangle.offset", self.offset),
-        )
+    _label: ClassVar[str] = "triangle"
+    _kind: ClassVar[int] = k.KIND_TRIANGLE
+    _jump_every: ClassVar[float] = 0.5
 
     def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
         half = np.floor(2.0 * self.frequency * t_ref)
         s = 2.0 * self.frequency * t - half
         rising = self.amplitude * (2.0 * s - 1.0)
         return self.offset + np.where(half % 2 == 0, rising, -rising)
-
-    def _row(self, table_start: int) -> tuple[list[float], None]:
-        return [k.KIND_TRIANGLE, self.amplitude, self.frequency, self.offset], None
-
-    def _own_breakpoints(self, t_end: float) -> np.ndarray:
-        return _grid(0.5 / self.frequency, t_end)
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hydrodrive as hd
-from hydrodrive.errors import ParameterError, SimulationError
+from hydrodrive.errors import ParameterError
 from hydrodrive.physics.fluid import P_SMOOTH
 
 c = hd.commands
@@ -157,11 +157,11 @@ def test_quartic_x_near_gamma_one(x_factor):
         assert 1.0 - 1e-15 <= hd.x_factor(av1, av2, drive.gamma, method=x_factor) <= 1.0 + 3e-12
 
 
-@pytest.mark.xfail(strict=True, raises=SimulationError, reason=(
-    "x_rate=True with a zero-lapped valve and no clearance: X jumps from γ² to 1 at xs = 0, "
-    "so the X-rate term is an impulse; rhs.py's central difference (h = 1e-10 m here) makes "
-    "it a pulse of ~6e-8 s and ~3e13 Pa/s that the integrators fail to resolve from this "
-    "start (step-size underflow, all three solvers; x0 = 0 or 0.5 m happen to pass)"))
+# Found by the fuzz: x_rate=True with a zero-lapped valve and no clearance. X jumps from γ² to
+# 1 at xs = 0, so the X-rate term is an impulse; the central difference in rhs.py spanned
+# 1e-10 m there (1e-3 of a lap of zero, floored), a pulse of ~6e-8 s and ~3e13 Pa/s that no
+# solver resolved (step-size underflow). It now spans 1e-3 of the spool stroke when the lap is
+# zero: the impulse is spread over 0.25 µm of spool travel, and the run converges.
 def test_x_rate_with_a_jumping_x():
     drive = BASE.replace(**{
         "valve.tau": 0.015625, "ports.w": 0.015625, "ports.underlap": 0.0, "fluid.bulk": 5e8,
@@ -170,6 +170,10 @@ def test_x_rate_with_a_jumping_x():
         "load.viscous": 0.0, "load.coulomb": 0.0, "supply.ps": 2e6})
     r = hd.simulate(drive, c.step(1.0), 0.125, x0=1e-8, x_rate=True)
     assert np.all(np.isfinite(r.ple))
+    # converged: rtol 1e-6 against 1e-10 (measured 6e-8 m apart; bound 1e-6 m = 0.3 % of
+    # the 0.3 mm travelled)
+    ref = hd.simulate(drive, c.step(1.0), 0.125, x0=1e-8, x_rate=True, rtol=1e-10)
+    assert abs(r.x[-1] - ref.x[-1]) < 1e-6
 
 
 # Found by the fuzz: a 1116 kg load hitting the rod-end stop at 0.57 m/s (300 bar, γ = 1)

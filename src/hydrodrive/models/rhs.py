@@ -148,7 +148,11 @@ def _hydraulics(t, t_ref, y, P, IP, terms, table, ctrl):
         dxdt = 0.0
         if IP[I_XRATE] == 1:
             # X-rate compressibility term (SPEC §3): dX/dt = dX/dxs · dxs/dt
-            h = 1e-3 * max(abs(P[P_LAP_PA]), abs(P[P_LAP_AT]), 1e-7)
+            # central difference over 1e-3 of the lap; a zero-lapped valve has no length
+            # scale of its own (X jumps at null without clearance): 1e-3 of the spool stroke
+            # spreads that jump's impulse over a resolvable 0.5 µm of spool travel
+            lap = max(abs(P[P_LAP_PA]), abs(P[P_LAP_AT]))
+            h = 1e-3 * (lap if lap > 0.0 else P[P_SSTROKE])
             xc = spool_command(u, P[P_GAIN], P[P_SSTROKE])
             dxs, _ = valve_rhs(xc, xs, y[S_VS], IP[I_ORDER], P[P_TAU], P[P_WN], P[P_ZETA])
             # The derivative is taken of the exact X whatever the X method: the paper's

@@ -18,7 +18,7 @@ For the compiled loop, :func:`pack` turns a command into plain float64 arrays
 
 from __future__ import annotations
 
-from hydrodrive.commands._kernels import (
+from hydrodrive.commands._codes import (
     CTRL_SIZE,
     KIND_CONSTANT,
     KIND_RAMP,
@@ -32,8 +32,6 @@ from hydrodrive.commands._kernels import (
     MODE_POSITION,
     MODE_VELOCITY,
     N_COLUMNS,
-    controller_output,
-    signal_value,
 )
 from hydrodrive.commands.control import (
     Controller,
@@ -69,6 +67,16 @@ from hydrodrive.commands.signals import (
 )
 
 table.from_csv = table_from_csv  # type: ignore[attr-defined]
+
+
+def __getattr__(name: str):
+    # the two numba kernels are imported on first use: building and checking commands
+    # (scenario files, `hydrodrive check`) then never imports numba
+    if name in ("signal_value", "controller_output"):
+        from hydrodrive.commands import _kernels
+
+        return getattr(_kernels, name)
+    raise AttributeError(f"module 'hydrodrive.commands' has no attribute {name!r}")
 
 __all__ = [
     "CTRL_SIZE",

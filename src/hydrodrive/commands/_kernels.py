@@ -41,24 +41,27 @@ import math
 import numba
 import numpy as np
 
-KIND_CONSTANT = 0
-KIND_STEP = 1
-KIND_SQUARE = 2
-KIND_SAWTOOTH = 3
-KIND_TRIANGLE = 4
-KIND_SINE = 5
-KIND_RAMP = 6
-KIND_TABLE = 7
+from hydrodrive.commands._codes import (  # noqa: E402  (compile-time constants)
+    CTRL_SIZE,
+    KIND_CONSTANT,
+    KIND_RAMP,
+    KIND_SAWTOOTH,
+    KIND_SINE,
+    KIND_SQUARE,
+    KIND_STEP,
+    KIND_TABLE,
+    KIND_TRIANGLE,
+    MODE_OPEN_LOOP,
+    MODE_POSITION,
+    MODE_VELOCITY,
+    N_COLUMNS,
+)
 
-MODE_OPEN_LOOP = 0
-MODE_POSITION = 1
-MODE_VELOCITY = 2
-
-N_COLUMNS = 8
-"""Columns of a ``terms`` row: kind, gain, p1 .. p6."""
-
-CTRL_SIZE = 5
-"""Length of the ``ctrl`` array: mode, kp, ki, u_min, u_max."""
+__all__ = [
+    "CTRL_SIZE", "KIND_CONSTANT", "KIND_RAMP", "KIND_SAWTOOTH", "KIND_SINE", "KIND_SQUARE",
+    "KIND_STEP", "KIND_TABLE", "KIND_TRIANGLE", "MODE_OPEN_LOOP", "MODE_POSITION",
+    "MODE_VELOCITY", "N_COLUMNS", "controller_output", "signal_value",
+]
 
 
 @numba.njit(cache=True, inline="always")

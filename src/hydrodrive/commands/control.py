@@ -7,12 +7,20 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from hydrodrive.commands import _kernels as k
+from hydrodrive.commands import _codes as k
 from hydrodrive.commands.signals import Signal, _real, as_signal
 from hydrodrive.errors import ParameterError
 
 _MODES = {"position": k.MODE_POSITION, "velocity": k.MODE_VELOCITY}
 _UNITS = {"position": ("m", "V/m", "V/(m*s)"), "velocity": ("m/s", "V/(m/s)", "V/m")}
+
+
+
+def _kernels():
+    """The compiled kernels, imported on first use (importing numba costs ~0.25 s)."""
+    from hydrodrive.commands import _kernels as kernels
+
+    return kernels
 
 
 @dataclass(frozen=True)
@@ -94,7 +102,7 @@ class Controller:
 
     def output(self, reference: float, measured: float, integral: float) -> tuple[float, float]:
         """``(u [V], dintegral)`` from the compiled :func:`controller_output`."""
-        return k.controller_output(
+        return _kernels().controller_output(
             self.pack().ctrl, float(reference), float(measured), float(integral)
         )
 
@@ -230,5 +238,5 @@ def evaluate(command: Signal | Controller | float, t: Any, t_ref: Any = None) ->
     out = np.empty(flat_t.shape, dtype=np.float64)
     terms, table = packed.terms, packed.table
     for i in range(flat_t.size):
-        out[i] = k.signal_value(float(flat_t[i]), float(flat_r[i]), terms, table)
+        out[i] = _kernels().signal_value(float(flat_t[i]), float(flat_r[i]), terms, table)
     return out.reshape(ta.shape)

@@ -18,7 +18,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from hydrodrive.commands import _kernels as k
+from hydrodrive.commands import _codes as k
 from hydrodrive.errors import ParameterError
 
 _EMPTY = np.empty(0, dtype=np.float64)

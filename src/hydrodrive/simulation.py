@@ -127,9 +127,10 @@ def simulate(
             t_grid = np.append(t_grid, t_end)
     runner = _run_scipy if solver == "scipy" else _run_compiled
     _warm(system, y0)
+    segments = _segments(system, t_end, progress is not None or max_wall_time is not None)
     wall0 = time.perf_counter()
     ts, trefs, ys, counts, message, wall0 = runner(
-        system, y0, t_end, solver, scipy_method, rtol, atol_v, t_grid, max_steps,
+        system, y0, segments, t_end, solver, scipy_method, rtol, atol_v, t_grid, max_steps,
         max_wall_time, progress, wall0,
     )
     wall = time.perf_counter() - wall0
@@ -180,6 +181,9 @@ def _segments(
     for a, b in zip(bps[:-1], bps[1:], strict=True):
         tref = 0.5 * (a + b)
         k = max(1, int(math.ceil((b - a) / chunk - 1e-9)))
+        if k == 1:
+            out.append((float(a), float(b), float(tref), True))
+            continue
         edges = np.linspace(a, b, k + 1)
         for i in range(k):
             out.append((float(edges[i]), float(edges[i + 1]), float(tref), i == 0))
@@ -202,8 +206,8 @@ def _checkpoint(progress, t: float, t_end: float, wall0: float, max_wall_time) -
     return wall0
 
 
-def _run_compiled(system, y0, t_end, solver, _scipy_method, rtol, atol_v, t_grid, max_steps,
-                  max_wall_time, progress, wall0):
+def _run_compiled(system, y0, segments, t_end, solver, _scipy_method, rtol, atol_v, t_grid,
+                  max_steps, max_wall_time, progress, wall0):
     from hydrodrive import integrate as I
 
     method = I.METHODS[solver]
@@ -215,8 +219,7 @@ def _run_compiled(system, y0, t_end, solver, _scipy_method, rtol, atol_v, t_grid
     h = -1.0
     n_restart = -1
     args = system.args
-    chunked = progress is not None or max_wall_time is not None
-    for a, b, tref, restart in _segments(system, t_end, chunked):
+    for a, b, tref, restart in segments:
         if restart:
             h = -1.0
             n_restart += 1
@@ -245,8 +248,8 @@ def _run_compiled(system, y0, t_end, solver, _scipy_method, rtol, atol_v, t_grid
             "reached t_end", wall0)
 
 
-def _run_scipy(system, y0, t_end, _solver, scipy_method, rtol, atol_v, t_grid, max_steps,
-               max_wall_time, progress, wall0):
+def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v, t_grid,
+               max_steps, max_wall_time, progress, wall0):
     """scipy.integrate.solve_ivp on the same compiled RHS, restarted at every breakpoint."""
     from scipy.integrate import solve_ivp
 
@@ -258,8 +261,7 @@ def _run_scipy(system, y0, t_end, _solver, scipy_method, rtol, atol_v, t_grid, m
     ts_l, tr_l, ys_l = [np.zeros(1)], [np.zeros(1)], [y0[None, :].copy()]
     nfev = njev = nsteps = 0
     n_restart = -1
-    chunked = progress is not None or max_wall_time is not None
-    for a, b, tref, restart in _segments(system, t_end, chunked):
+    for a, b, tref, restart in segments:
         n_restart += int(restart)
         if b - a <= 1e-14 * max(abs(a), 1.0):
             # a sliver before a breakpoint closer than the time resolution (a step at

@@ -6,6 +6,7 @@ reversal does not pull any pressure below the cavitation pressure.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -102,8 +103,15 @@ def test_random_drives_and_commands_stay_finite(drive, command, model, t_end, x0
     # x_rate=True needs X(xs) continuous; with no clearance and Av1 = Av2 = 0 somewhere (zero
     # lap or overlap) X jumps and dX/dt is an impulse (see test_x_rate_with_a_jumping_x)
     x_rate = x_rate and _x_continuous(drive)
-    r = hd.simulate(drive, command, t_end, model=model, x0=x0_frac * drive.cylinder.stroke,
-                    x_rate=x_rate, x_factor=x_factor, solver=solver)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", hd.ModelValidityWarning)
+        r = hd.simulate(drive, command, t_end, model=model,
+                        x0=x0_frac * drive.cylinder.stroke, x_rate=x_rate, x_factor=x_factor,
+                        solver=solver)
+    # a generalised run warns exactly when its algebraic P1 or P2 went 1 kPa below p_cav
+    pmin = min(r.p1.min(), r.p2.min())
+    below = model == "generalised" and pmin < drive.fluid.p_cav - CAV_MARGIN
+    assert len(caught) == len(r.meta["warnings"]) and bool(caught) == below
     assert r.stats.success and r.t[-1] == pytest.approx(t_end, rel=1e-12)
     for name in FIELDS:
         arr = getattr(r, name)
@@ -174,6 +182,33 @@ def test_x_rate_with_a_jumping_x():
     # the 0.3 mm travelled)
     ref = hd.simulate(drive, c.step(1.0), 0.125, x0=1e-8, x_rate=True, rtol=1e-10)
     assert abs(r.x[-1] - ref.x[-1]) < 1e-6
+
+
+# Found by the fuzz (CI, derandomised case): a lap of 8.7e-58 m on one edge and zero on the
+# others. X(xs) is then formally continuous, but the central difference spanned 1e-3 of that
+# lap, so the jump's impulse came back (step-size underflow at t = 0). The span now blends
+# continuously to 1e-3 of the spool stroke for laps below 1 % of the stroke (rhs.py).
+@pytest.mark.parametrize("solver", ["auto", "rk45", "rosenbrock"])
+def test_x_rate_with_a_vanishing_lap(solver):
+    drive = BASE.replace(**{
+        "valve.tau": 0.015625, "ports.w": 0.015625, "ports.underlap": 0.0,
+        "ports.laps": (8.730640682572596e-59, 0.0, 0.0, 0.0), "fluid.bulk": 5e8,
+        "cylinder.a1": 0.00390625, "cylinder.a2": 0.001953125, "cylinder.stroke": 1.0,
+        "cylinder.v01": 1e-6, "cylinder.v02": 1e-6, "load.mass": 1.0, "load.viscous": 0.0,
+        "load.coulomb": 0.0, "supply.ps": 2e6})
+    cmd = c.constant(0.0) + c.step(1.0, 0.0)
+    r = hd.simulate(drive, cmd, 0.125, x0=0.0, x_rate=True, solver=solver)
+    ref = hd.simulate(drive, cmd, 0.125, x0=0.0, x_rate=True, solver=solver, rtol=1e-10)
+    # measured 3e-8 m apart (of 0.37 mm travelled); bound 1e-6 m
+    assert abs(r.x[-1] - ref.x[-1]) < 1e-6
+
+
+def test_x_rate_span_is_continuous_in_the_lap():
+    # x_rate results move continuously as the lap goes to zero: a 1e-12 m lap and a zero
+    # lap give the same run to the integrator's tolerance (measured 0 apart: same span)
+    runs = [hd.simulate(BASE.replace(**{"ports.underlap": lap}), c.step(1.0), 0.05,
+                        x_rate=True, output_dt=1e-3) for lap in (0.0, 1e-12)]
+    assert abs(runs[0].x[-1] - runs[1].x[-1]) < 1e-9
 
 
 # Found by the fuzz: a 1116 kg load hitting the rod-end stop at 0.57 m/s (300 bar, γ = 1)

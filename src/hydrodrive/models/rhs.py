@@ -148,11 +148,16 @@ def _hydraulics(t, t_ref, y, P, IP, terms, table, ctrl):
         dxdt = 0.0
         if IP[I_XRATE] == 1:
             # X-rate compressibility term (SPEC §3): dX/dt = dX/dxs · dxs/dt
-            # central difference over 1e-3 of the lap; a zero-lapped valve has no length
-            # scale of its own (X jumps at null without clearance): 1e-3 of the spool stroke
-            # spreads that jump's impulse over a resolvable 0.5 µm of spool travel
+            # central difference over 1e-3 of the lap. A zero-lapped valve has no length
+            # scale of its own (X jumps at null without clearance), nor in effect has a lap
+            # far below the spool stroke (a 1e-58 m lap is a jump too): there the span
+            # blends to 1e-3 of the spool stroke, which spreads the jump's impulse over a
+            # resolvable 0.5 µm of spool travel. The blend is continuous in the lap and
+            # ends at a lap of 1 % of the stroke (2.54 µm for the preset: its 4.5 µm
+            # underlap keeps h = 1e-3·lap).
             lap = max(abs(P[P_LAP_PA]), abs(P[P_LAP_AT]))
-            h = 1e-3 * (lap if lap > 0.0 else P[P_SSTROKE])
+            stroke = P[P_SSTROKE]
+            h = 1e-3 * (lap + stroke * max(0.0, 1.0 - 100.0 * lap / stroke))
             xc = spool_command(u, P[P_GAIN], P[P_SSTROKE])
             dxs, _ = valve_rhs(xc, xs, y[S_VS], IP[I_ORDER], P[P_TAU], P[P_WN], P[P_ZETA])
             # The derivative is taken of the exact X whatever the X method: the paper's

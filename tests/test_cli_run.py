@@ -314,3 +314,22 @@ def test_position_control_example_settles() -> None:
     res = sc.run()
     assert res.x[-1] == pytest.approx(0.175, abs=2e-4)
     assert math.isclose(res.t[-1], 1.0)
+
+
+def test_model_validity_warning_is_printed_and_kept(tmp_path: Path, capsys) -> None:
+    # an overrunning load takes the generalised model's algebraic P1 below p_cav: the run
+    # completes (exit 0), says so on stderr once, without a traceback, and in summary.json
+    out = tmp_path / "w"
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", out, "-q", "--set",
+                        'load.force="-1500 N"', "--set", 'supply.ps="20 bar"', *SHORT], capsys)
+    assert code == 0, err
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("warning: generalised model: P1 = ")
+    assert "--model fundamental" in lines[0] and "Traceback" not in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["warnings"] == [lines[0].removeprefix("warning: ")]
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "f", "-q", "--set",
+                        'load.force="-1500 N"', "--set", 'supply.ps="20 bar"', "--model",
+                        "fundamental", *SHORT], capsys)
+    assert code == 0 and err == ""
+    assert json.loads((tmp_path / "f" / "summary.json").read_text())["warnings"] == []

@@ -25,6 +25,7 @@ after t_end (measured and asserted) plus the integrator's rtol. The gas model
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -328,7 +329,8 @@ def test_overrunning_load_cavitates_and_runs_on_the_meter_out_edge(force, ps, vo
     "and cannot cavitate. With an overrunning load eq 21 puts P1 below p_cav (−9.3 bar here) "
     "as soon as X drops to 1; B(P1) is then ~0, which freezes PLE in ple_rhs, and the piston "
     "never moves (v = 0 for the whole run). x_rate=True keeps P1 off the floor only partly. "
-    "Use model='fundamental' for overrunning loads."))
+    "Use model='fundamental' for overrunning loads; simulate() says so in a "
+    "ModelValidityWarning (next test)."))
 def test_generalised_model_overrunning_load():
     force, ps, volts = OVERRUN[0]
     drive = BASE.replace(**{"load.force": force, "supply.ps": ps})
@@ -337,3 +339,23 @@ def test_generalised_model_overrunning_load():
     assert min(r.p1.min(), r.p2.min()) > drive.fluid.p_cav - 1e3
     p_cav = drive.fluid.p_cav
     assert r.v[-1] == pytest.approx(_meter_out_speed(drive, volts, force, p_cav), rel=0.1)
+
+
+def test_generalised_model_warns_when_it_leaves_its_validity():
+    # the limitation above is not silent: the run says when its algebraic P1 went below
+    # p_cav, by how much, and what to use instead; the same text is in meta and summary()
+    force, ps, volts = OVERRUN[0]
+    drive = BASE.replace(**{"load.force": force, "supply.ps": ps})
+    with pytest.warns(hd.ModelValidityWarning, match=r"P1 = .* bar \(gauge\) at t = ") \
+            as caught:
+        r = hd.simulate(drive, volts, 0.1, model="generalised", x0=0.02, output_dt=1e-3)
+    assert len(caught) == 1
+    note = str(caught[0].message)
+    assert "fluid.p_cav = -0.95 bar" in note and "model='fundamental'" in note
+    assert r.meta["warnings"] == [note] and r.summary()["warnings"] == [note]
+    assert r.p1.min() < drive.fluid.p_cav - 1e3
+    # the fundamental model cavitates instead and says nothing
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        f = hd.simulate(drive, volts, 0.1, model="fundamental", x0=0.02, output_dt=1e-3)
+    assert f.meta["warnings"] == [] and f.summary()["warnings"] == []

@@ -401,3 +401,21 @@ def test_steady_velocity_window() -> None:
     assert C.steady_velocity(R()) == 2.0
     with pytest.raises(ValueError):
         C.steady_velocity(R(), (2.0, 3.0))
+
+
+@pytest.mark.parametrize("make", [cases.square, cases.sawtooth, cases.underlap_sine,
+                                  cases.velocity_90, cases.null_crossing])
+@pytest.mark.parametrize("x_method", ["exact", "numerical"])
+def test_paper_cases_stay_valid_in_the_generalised_model(make, x_method) -> None:
+    # the paper's cases never take the algebraic P1, P2 below p_cav (lowest: −0.49 bar in
+    # the sawtooth, p_cav = −0.95 bar), so none of them raises a ModelValidityWarning
+    import warnings
+
+    from hydrodrive.errors import ModelValidityWarning
+
+    case = make()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ModelValidityWarning)
+        r = simulate(case.drive, case.command, case.t_end, x_factor=x_method)
+    assert r.meta["warnings"] == []
+    assert min(r.p1.min(), r.p2.min()) > case.drive.fluid.p_cav

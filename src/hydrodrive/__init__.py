@@ -24,6 +24,8 @@ _LAZY = {
     "Load": "hydrodrive.params",
     "Supply": "hydrodrive.params",
     "ParameterError": "hydrodrive.errors",
+    "SimulationError": "hydrodrive.errors",
+    "ModelValidityWarning": "hydrodrive.errors",
     "presets": "hydrodrive.presets",
     "commands": "hydrodrive.commands",
 }

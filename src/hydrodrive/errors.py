@@ -26,3 +26,13 @@ class SimulationError(RuntimeError):
     The message says what limit was hit, at which simulated time, and how to change it.
     The CLI turns it into exit code 2 without a traceback.
     """
+
+
+class ModelValidityWarning(UserWarning):
+    """A run finished, but left the range in which its model is valid.
+
+    Raised (as a warning) by :func:`hydrodrive.simulate` when the generalised model's
+    algebraic chamber pressures (eqs 21-22) fall below the cavitation pressure, which a real
+    chamber cannot do; the message says when, by how much, and what to use instead. The
+    same text is kept in ``Result.meta["warnings"]`` and ``summary.json``.
+    """

@@ -453,8 +453,10 @@ class Result:
             ``duration`` [s]; ``final``: x [m], v [m/s], p1, p2, ple [Pa] at the last sample;
             ``peaks``: ``max_abs_v`` [m/s], ``max_p1``, ``min_p1``, ``max_p2``, ``min_p2``,
             ``min_pressure`` (lowest chamber pressure), ``max_abs_ple`` [Pa]; ``stats``: the
-            solver statistics; ``units``: unit of every entry above. Non-finite numbers (a
-            failed run) are given as None so that the dict stays strict JSON.
+            solver statistics; ``warnings``: where the run left its model's validity
+            (:class:`~hydrodrive.errors.ModelValidityWarning`), else empty; ``units``: unit
+            of every entry above. Non-finite numbers (a failed run) are given as None so
+            that the dict stays strict JSON.
         """
 
         def num(value: float) -> float | None:
@@ -490,5 +492,6 @@ class Result:
             "final": final,
             "peaks": peaks,
             "stats": self.stats.to_dict(),
+            "warnings": [str(w) for w in self.meta.get("warnings", [])],
             "units": units,
         }

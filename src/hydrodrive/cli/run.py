@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import time
+import warnings
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
@@ -21,6 +22,7 @@ import typer
 
 from hydrodrive._io import jsonable, replace_dir
 from hydrodrive.cli import app
+from hydrodrive.errors import ModelValidityWarning
 
 __all__ = ["check", "presets", "run"]
 
@@ -96,7 +98,9 @@ def run(
     tmp = _prepare(out, force)
     written: list[str] = []
     try:
-        with _Progress(quiet) as progress:
+        with _Progress(quiet) as progress, warnings.catch_warnings():
+            # shown once, below, as "warning: ..." lines; kept in summary.json
+            warnings.simplefilter("ignore", ModelValidityWarning)
             result = sc.run(progress=progress)
         written = _write_all(tmp, result, sc, fmt.value, out)
         replace_dir(tmp, out)
@@ -108,6 +112,8 @@ def run(
         raise
     if not quiet:
         _report(result, out, written)
+    for note in result.meta.get("warnings", []):
+        typer.echo(f"warning: {note}", err=True)
 
 
 def _prepare(out: Path, force: bool) -> Path:

@@ -200,6 +200,30 @@ def test_all_problems_are_listed() -> None:
     assert 'drive.cylinder.v01 = "-1 L": must be >= 0' in str(info.value)
 
 
+def test_unknown_key_does_not_hide_the_other_problems_of_its_table() -> None:
+    # a misspelt key, a wrong dimension and a missing key in the same tables: all reported,
+    # the unknown key first, then its table's other problems, in file order
+    text = ('[drive.supply]\npss = "70 bar"\npt = "70 kg"\n'
+            '[command]\ntype = "step"\nlevle = "5 V"\nt0 = "2 kg"\n'
+            '[simulation]\nt_end = "0 s"\nmodle = "x"\n')
+    with pytest.raises(ScenarioError) as info:
+        scen(text)
+    problems = info.value.problems
+    assert [p[0] for p in problems] == [
+        "drive.supply.pss", "drive.supply.pt", "command.levle", "command.level",
+        "command.t0", "simulation.modle", "simulation.t_end"]
+    reasons = dict((p[0], p[2]) for p in problems)
+    assert "did you mean 'ps'?" in reasons["drive.supply.pss"]
+    assert "expected a pressure" in reasons["drive.supply.pt"]
+    assert reasons["command.level"] == "missing: this key is required"
+    assert "expected a time" in reasons["command.t0"]
+    assert "did you mean 'model'?" in reasons["simulation.modle"]
+    # only unknown keys: nothing more is reported for the table
+    with pytest.raises(ScenarioError) as info:
+        scen('[drive.supply]\npss = "70 bar"\n' + STEP + SIM)
+    assert [p[0] for p in info.value.problems] == ["drive.supply.pss"]
+
+
 # -------------------------------------------------------------------------------- commands
 @pytest.mark.parametrize(
     ("table", "expected"),

@@ -117,7 +117,9 @@ def _problems_from_validation(
     from hydrodrive.scenario.schema import COMMAND_TYPES, OPEN_LOOP_TYPES, unknown
 
     out: list[tuple[str, Any, str]] = []
-    for err in exc.errors(include_url=False):
+    errors = list(exc.errors(include_url=False))
+    while errors:
+        err = errors.pop(0)
         path, value = _walk(data, (*prefix, *err["loc"]))
         kind = err["type"]
         ctx = err.get("ctx") or {}
@@ -125,6 +127,8 @@ def _problems_from_validation(
             for key, reason in ctx["unknown"]:
                 sub = value.get(key, _MISSING) if isinstance(value, dict) else _MISSING
                 out.append((f"{path}.{key}" if path else key, sub, reason))
+            # the problems of the same table's known keys, next (schema.Strict)
+            errors[:0] = [{**e, "loc": (*err["loc"], *e["loc"])} for e in ctx.get("inner", ())]
             continue
         if kind == "hd_value":
             out.append((path, value, ctx["reason"]))

@@ -25,6 +25,7 @@ from pydantic import (
     Discriminator,
     Field,
     Tag,
+    ValidationError,
     model_validator,
 )
 from pydantic_core import PydanticCustomError
@@ -212,11 +213,16 @@ class Strict(BaseModel):
             extra = [str(k) for k in data if k not in cls.model_fields]
             if extra:
                 lines = [(k, unknown(cls._what, k, allowed)) for k in extra]
-                lines += [(n, "missing: this key is required")
-                          for n, f in cls.model_fields.items()
-                          if f.is_required() and n not in data]
+                # the known keys are checked too, so that one misspelt key does not hide
+                # the other problems of its table (a missing key, a wrong dimension)
+                try:
+                    cls.model_validate({k: v for k, v in data.items() if k in cls.model_fields})
+                    inner: list[Any] = []
+                except ValidationError as exc:
+                    inner = exc.errors(include_url=False)
                 raise PydanticCustomError(
-                    "hd_unknown", "{reason}", {"reason": lines[0][1], "unknown": lines}
+                    "hd_unknown", "{reason}",
+                    {"reason": lines[0][1], "unknown": lines, "inner": inner},
                 )
         return data
 

@@ -88,11 +88,13 @@ def voltages(draw):
     return sig
 
 
-# ~1-3 ms per example on this machine; 60 keep it under a second. Derandomised so CI sees
-# the same 60 cases every run; explore with more (max_examples=10000, derandomize=False)
-# when changing the models: 3 × 3000 + 10000 such examples were run while writing this, and
-# what they found is fixed or kept as strict xfails in this file.
-@settings(max_examples=60, deadline=None, derandomize=True,
+# ~1-12 ms per example on this machine; 200 take a few seconds. Derandomised and without
+# the example database (whose saved examples steer generation: a local run and CI then saw
+# different cases) so every checkout tests the same 200 cases; explore with more
+# (max_examples=10000, derandomize=False) when changing the models:
+# 3 × 3000 + 10000 + 3000 + 10000 such examples were run while writing this, and what they
+# found is fixed (the regression tests below) or kept as strict xfails.
+@settings(max_examples=200, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(drive=drives(), command=voltages(), model=st.sampled_from(["generalised", "fundamental"]),
        t_end=_pos(0.05, 0.2), x0_frac=_pos(0.0, 1.0), x_rate=st.booleans(),
@@ -250,6 +252,24 @@ def test_breakpoint_closer_than_the_time_resolution():
     # and two breakpoints 1e-17 s apart around t = 0.1 (float spacing there is 1.4e-17)
     r = hd.simulate(BASE, c.step(5.0, 0.1) - c.step(5.0, 0.1 + 2e-17), 0.2)
     assert np.all(np.isfinite(r.x))
+
+
+# Found by the fuzz (CI's derandomised case): the same sliver [0, 2.2e-313 s] before a
+# breakpoint, with a zero-lapped valve whose spool leaves null inside it. The RHS jumps as xs
+# leaves 0, so Hairer's starting-step estimate divided that jump by h0 = 2.2e-313, got inf
+# and a starting step of 0 (step-size underflow at t = 0). It now takes the sliver whole.
+@pytest.mark.parametrize("solver", ["auto", "rk45", "rosenbrock"])
+def test_sliver_segment_with_a_jumping_rhs(solver):
+    drive = BASE.replace(**{
+        "valve.tau": 0.015625, "ports.w": 0.015625, "ports.underlap": 0.0, "fluid.bulk": 5e8,
+        "cylinder.a1": 0.00390625, "cylinder.a2": 0.001953125, "cylinder.stroke": 1.0,
+        "cylinder.v01": 2.761e-4, "cylinder.v02": 1.34e-4, "cylinder.leakage": 6.9e-13,
+        "load.mass": 1.0, "load.viscous": 0.0, "load.coulomb": 0.0, "supply.ps": 2e6})
+    b = hd.simulate(drive, c.step(1.0), 0.125, x0=0.0, solver=solver, rtol=1e-9)
+    for t0 in (2.2250738585e-313, 1e-50):
+        cmd = c.constant(0.0) + c.step(1.0) + c.step(0.0, t0)
+        a = hd.simulate(drive, cmd, 0.125, x0=0.0, solver=solver, rtol=1e-9)
+        assert a.x[-1] == pytest.approx(b.x[-1], abs=1e-9)
 
 
 # ----------------------------------------------------------------------- invalid input

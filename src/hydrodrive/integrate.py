@@ -124,7 +124,11 @@ def _initial_step(
     d2 = math.sqrt(d2) / h0
     dm = max(d1, d2)
     h1 = max(1e-6, h0 * 1e-3) if dm <= 1e-15 else (0.01 / dm) ** 0.2
-    return min(100.0 * h0, h1, span)
+    h = min(100.0 * h0, h1, span)
+    # a span far below the time resolution (a breakpoint at t0 = 2e-313 s) makes h0 tiny,
+    # so a jump of f across it (a zero-lapped spool leaving null) gives d2 = inf and h = 0:
+    # take h0, the whole sliver, as one ordinary step instead
+    return h if h > 0.0 else h0
 
 
 @njit(cache=True)

@@ -213,3 +213,58 @@ def test_quartic_roots_shape_and_errors():
     assert roots.shape == (3, 4) and roots.dtype == np.complex128
     with pytest.raises(ParameterError, match="av2"):
         quartic_roots(1.0, 0.0, G)
+
+
+# ---------------------------------------------------------------- the compiled array path
+def test_array_path_equals_the_scalar_kernel_and_the_ufunc() -> None:
+    # x_factor(..., scalar gamma) runs kernels.exact_fill; an array gamma runs the ufunc;
+    # a scalar call runs x_exact itself: one kernel, so all three agree bit for bit
+    from hydrodrive.xfactor import kernels as k
+
+    rng = np.random.default_rng(3)
+    a1 = rng.random(1000) * 10.0 ** rng.uniform(-8, 8, 1000)
+    a2 = rng.random(1000)
+    a1[:5] = 0.0
+    a2[3:8] = 0.0  # a1 = a2 = 0 at 3, 4
+    for g in (0.2, 1.0, 11.43 / 5.8, 40.0):
+        fast = hydrodrive.x_factor(a1, a2, g)
+        slow = hydrodrive.x_factor(a1, a2, np.full(a1.shape, g))
+        assert np.array_equal(fast, slow)
+        assert np.array_equal(fast, k.exact_ufunc(a1, a2, g))
+        assert all(hydrodrive.x_factor(float(x), float(y), g) == f
+                   for x, y, f in zip(a1[:50], a2[:50], fast[:50], strict=True))
+
+
+def test_array_path_broadcasts_and_keeps_the_shape() -> None:
+    x = hydrodrive.x_factor(np.ones((2, 3)), 0.5, 2.0)
+    assert x.shape == (2, 3) and np.all(x == hydrodrive.x_factor(1.0, 0.5, 2.0))
+    x = hydrodrive.x_factor([1.0, 2.0], [[1.0], [3.0]], 2.0)
+    assert x.shape == (2, 2) and x[1, 0] == hydrodrive.x_factor(1.0, 3.0, 2.0)
+    assert hydrodrive.x_factor(np.array([]), 1.0, 2.0).shape == (0,)
+    v = np.linspace(0.0, 2.0, 7)[::2]  # a strided view
+    assert np.array_equal(hydrodrive.x_factor(v, 1.0, 2.0),
+                          [hydrodrive.x_factor(float(e), 1.0, 2.0) for e in v])
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-100, 1e-61, 1e-6, 1e61, 1e100, 1e290])
+def test_only_the_ratio_matters_over_the_whole_float_range(scale) -> None:
+    # the kernel works in hi⁴ and rescales when the larger opening leaves [1e-60, 1e60]
+    r = np.array([0.0, 1e-9, 0.3, 1.0, 3.0, 1e9])
+    ref = hydrodrive.x_factor(r, 1.0, 11.43 / 5.8)
+    got = hydrodrive.x_factor(r * scale, scale, 11.43 / 5.8)
+    np.testing.assert_allclose(got, ref, rtol=4e-16, atol=0)
+    assert hydrodrive.x_factor(0.0, scale, 2.0) == 4.0
+    assert hydrodrive.x_factor(scale, 0.0, 2.0) == 1.0
+
+
+@pytest.mark.parametrize(("av1", "av2", "gamma", "field"), [
+    ([1.0, -1.0], 1.0, 2.0, "av1"),
+    ([1.0, np.nan], [1.0, -1.0], 2.0, "av1"),
+    ([1.0, 1.0], [1.0, np.inf], 2.0, "av2"),
+    ([1.0, 1.0], [1.0, 1.0], 0.0, "gamma"),
+    ([-1.0], [1.0], -2.0, "av1"),
+])
+def test_array_path_reports_the_first_bad_argument(av1, av2, gamma, field) -> None:
+    with pytest.raises(ParameterError) as info:
+        hydrodrive.x_factor(av1, av2, gamma)
+    assert info.value.field == field

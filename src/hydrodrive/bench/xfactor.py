@@ -56,6 +56,7 @@ def run(
     # warm up (compile or load the cache)
     x_factor(av1[:10], av2[:10], gamma)
     k.exact_ufunc(av1[:10], av2[:10], gamma, out=out[:10])
+    k.exact_fill(av1[:10], av2[:10], gamma, out[:10])
     _loop_exact(av1[:10], av2[:10], gamma)
     for code in k.METHOD_CODES.values():
         _loop(av1[:10], av2[:10], gamma, code)
@@ -71,12 +72,17 @@ def run(
         _best(lambda: x_factor(av1, av2, gamma), repeat),
     )
     add(
-        "exact, raw ufunc vectorised",
+        "exact, compiled array kernel (exact_fill, checks fused)",
+        n,
+        _best(lambda: k.exact_fill(av1, av2, gamma, out), repeat),
+    )
+    add(
+        "exact, numpy ufunc (the path of an array gamma)",
         n,
         _best(lambda: k.exact_ufunc(av1, av2, gamma, out=out), repeat),
     )
     add(
-        "exact, scalar kernel in a compiled loop",
+        "exact, scalar kernel in a compiled loop (calls summed, no SIMD)",
         n,
         _best(lambda: _loop_exact(av1, av2, gamma), repeat),
     )

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from hydrodrive.errors import ParameterError
-from hydrodrive.xfactor.kernels import METHOD_CODES, UFUNCS
+from hydrodrive.xfactor.kernels import METHOD_CODES, UFUNCS, exact_fill, x_exact
 
 METHODS = tuple(METHOD_CODES)
 
@@ -86,6 +86,10 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
         ufunc = UFUNCS[method]
     except (KeyError, TypeError):
         raise ParameterError("method", method, "must be one of " + ", ".join(METHODS)) from None
+    if method == "exact":
+        fast = _exact_fast(av1, av2, gamma)
+        if fast is not None:
+            return fast
     a1 = check_opening("av1", av1)
     a2 = check_opening("av2", av2)
     g = check_gamma(gamma)
@@ -93,3 +97,31 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
     if a1.ndim == 0 and a2.ndim == 0 and g.ndim == 0:
         return float(out)
     return out
+
+
+def _exact_fast(av1: Any, av2: Any, gamma: Any) -> Any:
+    """The "exact" method for a scalar gamma: the compiled fill loop (SIMD), with the checks
+    of the openings fused into it; None for an array gamma (the ufunc path handles it).
+
+    Errors are reported as the general path reports them: av1, then av2, then gamma.
+    """
+    g = np.asarray(gamma, dtype=np.float64)
+    if g.ndim != 0:
+        return None
+    a1 = np.asarray(av1, dtype=np.float64)
+    a2 = np.asarray(av2, dtype=np.float64)
+    gf = float(g)
+    if a1.ndim == 0 and a2.ndim == 0:
+        check_opening("av1", a1)
+        check_opening("av2", a2)
+        check_gamma(g)
+        return float(x_exact(float(a1), float(a2), gf))
+    shape = np.broadcast_shapes(a1.shape, a2.shape)
+    b1 = np.ascontiguousarray(np.broadcast_to(a1, shape)).reshape(-1)
+    b2 = np.ascontiguousarray(np.broadcast_to(a2, shape)).reshape(-1)
+    out = np.empty(b1.shape[0])
+    if not exact_fill(b1, b2, gf, out):
+        check_opening("av1", a1)
+        check_opening("av2", a2)
+    check_gamma(g)
+    return out.reshape(shape)

@@ -33,7 +33,7 @@ NUMERICAL_RTOL = 4.0 * 2.220446049250313e-16
 NUMERICAL_MAXITER = 100
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def x_exact(av1: float, av2: float, gamma: float) -> float:
     """X by the exact closed form (SPEC §4.3): the larger root of the right factor of eq 40.
 
@@ -52,50 +52,86 @@ def x_exact(av1: float, av2: float, gamma: float) -> float:
 
     For r > 1 numerator and denominator are divided by r⁴ and written in ρ = 1/r, so the
     form stays finite as av2 → 0. Every term is positive for r, t > 0 (no cancellation).
+
+    How it is evaluated: both branches are one form in the smaller opening lo and the larger
+    hi (q = lo/hi = r or ρ) whose coefficients swap between the branches, multiplied through
+    by hi⁴. That leaves one division and one square root, and the branch is a choice of
+    coefficients, not of code, so a loop over this kernel compiles to SIMD instructions.
+    hi⁴ stays a normal float for 1e-60 <= hi <= 1e60; outside that range (areas in m² leave
+    it only as a zero-lapped spool passes null) the openings are rescaled to hi = 1 first.
+    Compiled with ``inline="always"``: numba then inlines it into its callers, which the
+    branch-free form needs to pay off (measured: 15 ns per call in a loop without it, 10.5
+    with it; the simulator's first compile takes ~3 s longer).
     """
-    # the ends, exactly: Av2 = 0 is fully extending (X = 1), Av1 = 0 fully retracting (X = γ²)
-    if av2 == 0.0 and av1 > 0.0:
-        return 1.0
-    if av1 == 0.0 and av2 > 0.0:
-        return gamma * gamma
     t = math.sqrt(gamma)
     t3 = gamma * t
     t4 = gamma * gamma
     t6 = t4 * gamma
     t7 = t6 * t
-    t10 = t6 * t4
     aa = t6 - gamma + 1.0  # t⁶ - t² + 1
     bb = t6 - t4 + 1.0  # t⁶ - t⁴ + 1
     cc = (t6 - 1.0) * (t4 - 1.0)
-    if av1 <= av2:
-        r = av1 / av2 if av2 > 0.0 else 1.0
-        r2 = r * r
-        num = (
-            r2 * r2 * (t6 + 1.0)
-            + 2.0 * r2 * r * t3
-            + r2 * cc
-            + 2.0 * r * t7
-            + t10
-            + t4
-            + 2.0 * r * gamma * (r * t3 + 1.0) * math.sqrt(r2 * aa + 2.0 * r * t3 + bb)
-        )
-        den = (r2 + 1.0) * (r2 * (t6 + 1.0) + 4.0 * r * t3 + t6 + 1.0)
-    else:
-        p = av2 / av1  # ρ = 1/r < 1
-        p2 = p * p
-        num = (
-            (t6 + 1.0)
-            + 2.0 * p * t3
-            + p2 * cc
-            + 2.0 * p2 * p * t7
-            + p2 * p2 * (t10 + t4)
-            + 2.0 * p * gamma * (t3 + p) * math.sqrt(aa + 2.0 * p * t3 + p2 * bb)
-        )
-        den = (1.0 + p2) * ((t6 + 1.0) + 4.0 * p * t3 + p2 * (t6 + 1.0))
+    e = t6 + 1.0
+    f = t6 * t4 + t4  # t¹⁰ + t⁴
+    small = av1 <= av2  # the r <= 1 branch
+    lo = av1 if small else av2
+    hi = av2 if small else av1
+    if (hi < 1e-60) | (hi > 1e60):  # (NaN never reaches a kernel: x_factor validates)
+        if hi > 0.0:
+            lo = lo / hi
+            hi = 1.0
+        elif hi == 0.0:  # av1 = av2 = 0: the limit r = 1 (module docstring)
+            lo = 1.0
+            hi = 1.0
+    # coefficients of q⁴, q³, q, 1 in the numerator and of the radicand, per branch
+    c4 = e if small else f
+    c3 = t3 if small else t7
+    c1 = t7 if small else t3
+    c0 = f if small else e
+    e1 = t3 if small else 1.0
+    e0 = 1.0 if small else t3
+    s2 = aa if small else bb
+    s0 = bb if small else aa
+    l2 = lo * lo
+    h2 = hi * hi
+    lh = lo * hi
+    num = (
+        l2 * l2 * c4
+        + 2.0 * l2 * lh * c3
+        + l2 * h2 * cc
+        + 2.0 * lh * h2 * c1
+        + h2 * h2 * c0
+        + 2.0 * gamma * lh * (lo * e1 + hi * e0) * math.sqrt(l2 * s2 + 2.0 * lh * t3 + h2 * s0)
+    )
+    den = (l2 + h2) * (l2 * e + 4.0 * lh * t3 + h2 * e)
+    x = num / den
+    # the ends, exactly: Av2 = 0 is fully extending (X = 1), Av1 = 0 fully retracting (X = γ²)
+    if lo == 0.0:
+        x = t4 if small else 1.0
     # the true X lies in [1, γ²]; rounding may step one ulp outside: keep it inside
-    if gamma >= 1.0:
-        return min(max(num / den, 1.0), t4)
-    return min(max(num / den, t4), 1.0)
+    # (selects, not min/max, which cost 1.5 ns per call here)
+    x_lo = 1.0 if gamma >= 1.0 else t4
+    x_hi = t4 if gamma >= 1.0 else 1.0
+    x = x_lo if x < x_lo else x
+    return x_hi if x > x_hi else x
+
+
+@numba.njit(cache=True, error_model="numpy")
+def exact_fill(av1, av2, gamma, out) -> bool:
+    """out[i] = x_exact(av1[i], av2[i], gamma) over 1-D arrays; the fast path of x_factor.
+
+    Also checks the openings (finite and >= 0, as ``x_factor`` requires) in a second pass
+    that compiles to SIMD instructions as the first does (measured: 1.4 ns per point, less
+    than numpy's isfinite and >= checks); returns False if any is not (the caller then finds
+    and reports it). gamma [-] > 0 is a scalar.
+    """
+    n = out.shape[0]
+    for i in range(n):
+        out[i] = x_exact(av1[i], av2[i], gamma)
+    ok = True
+    for i in range(n):
+        ok &= (av1[i] >= 0.0) & (av1[i] < math.inf) & (av2[i] >= 0.0) & (av2[i] < math.inf)
+    return ok
 
 
 @numba.njit(cache=True)

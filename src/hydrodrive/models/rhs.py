@@ -218,7 +218,7 @@ def rhs(t, t_ref, y, P, IP, terms, table, fterms, ftable, ctrl, dy):
     dy[S_XS] = dxs
     dy[S_VS] = dvs
     dy[S_X] = v
-    dy[S_V] = (force - ff - fext + fs) / P[P_MASS]
+    dy[S_V] = (force - ff - fext + fs) * (1.0 / P[P_MASS])
     dy[S_PA] = dpa
     dy[S_PB] = dpb
     dy[S_IE] = die

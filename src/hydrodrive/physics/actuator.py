@@ -30,9 +30,9 @@ def chamber_pressures(ple: float, x: float, gamma: float, ps: float) -> tuple[fl
     -------
     (P1, P2) above tank [Pa].
     """
-    g3 = 1.0 + gamma * gamma * gamma
+    ig3 = 1.0 / (1.0 + gamma * gamma * gamma)  # (a parameter: ready before the state is)
     h = 0.5 * (1.0 + gamma) * ple
-    return (x * ps + gamma * gamma * h) / g3, (x * gamma * ps - h) / g3
+    return (x * ps + gamma * gamma * h) * ig3, (x * gamma * ps - h) * ig3
 
 
 @njit(cache=True, error_model="numpy")
@@ -102,7 +102,9 @@ def ple_rhs(
     dxdt : float
         Rate of change of X [1/s]; 0 reproduces the paper.
     """
-    c1 = v1 / b1
-    c2 = v2 / b2
-    num = 2.0 * (1.0 + gamma * gamma * gamma) * (qle - ae * v) - (c1 - gamma * c2) * ps * dxdt
+    # c1 = V1/B1, c2 = V2/B2 multiplied through by B1·B2: one division on the state's chain
+    c1 = v1 * b2
+    c2 = v2 * b1
+    num = (2.0 * (1.0 + gamma * gamma * gamma) * (qle - ae * v) * (b1 * b2)
+           - (c1 - gamma * c2) * ps * dxdt)
     return num / (0.5 * (1.0 + gamma) * (gamma * gamma * c1 + c2))

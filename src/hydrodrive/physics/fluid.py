@@ -43,7 +43,7 @@ def gas_pressure(p: float, p_cav: float) -> float:
     p_cav : float
         Cavitation pressure, gauge [Pa].
     """
-    z = (p - p_cav) / P_SMOOTH
+    z = (p - p_cav) * (1.0 / P_SMOOTH)  # (a product: a division would sit on the RHS's chain)
     if z > 30.0:
         return p - p_cav
     return P_SMOOTH * math.log1p(math.exp(z))
@@ -75,8 +75,10 @@ def bulk_modulus(p: float, bulk: float, air_fraction: float, p_cav: float) -> fl
         # the formula gave 0/0 = NaN); the formula's limit as p_g -> 0 is B_e = p_g (the gas
         # alone, continuous here to 1e-100 relative), floored so B_e stays > 0.
         return max(pg, PG_FLOOR)
-    alpha = (air_fraction + ALPHA_NUCLEI) * (-p_cav) / pg
-    return (1.0 + alpha) / (1.0 / bulk + alpha / pg)
+    # B_e = (1 + α)/(1/B + α/p_g) with α = c/p_g, c = α_0·(−p_cav) [Pa], written with one
+    # division that depends on the pressure (1/B is ready before p is)
+    c = (air_fraction + ALPHA_NUCLEI) * (-p_cav)
+    return pg * (pg + c) / (pg * pg * (1.0 / bulk) + c)
 
 
 TAU_CAV = 1e-4  # [s] relaxation time of a pressure driven below p_cav back to it

@@ -41,9 +41,9 @@ def friction(
     """
     g = coulomb
     if static != coulomb:
-        r = v / v_stribeck
+        r = v * (1.0 / v_stribeck)
         g += (static - coulomb) * math.exp(-r * r)
-    return g * math.tanh(v / v_smooth) + viscous * v
+    return g * math.tanh(v * (1.0 / v_smooth)) + viscous * v
 
 
 @njit(cache=True, error_model="numpy")
@@ -63,10 +63,10 @@ def endstop(x: float, v: float, stroke: float, k: float, c: float) -> float:
     """
     if x < 0.0:
         pen = -x
-        f = k * pen - c * v * min(pen / ENDSTOP_FADE, 1.0)
+        f = k * pen - c * v * min(pen * (1.0 / ENDSTOP_FADE), 1.0)
         return f if f > 0.0 else 0.0
     if x > stroke:
         pen = x - stroke
-        f = k * pen + c * v * min(pen / ENDSTOP_FADE, 1.0)
+        f = k * pen + c * v * min(pen * (1.0 / ENDSTOP_FADE), 1.0)
         return -f if f > 0.0 else 0.0
     return 0.0

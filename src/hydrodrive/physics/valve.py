@@ -56,5 +56,5 @@ def valve_rhs(
     (dxs/dt [m/s], dvs/dt [m/s^2]); the second is 0 for order 1.
     """
     if order == 1:
-        return (xc - xs) / tau, 0.0
+        return (xc - xs) * (1.0 / tau), 0.0
     return vs, wn * wn * (xc - xs) - 2.0 * zeta * wn * vs

@@ -150,3 +150,39 @@ def test_scipy_agrees_with_the_compiled_solvers(method, model):
         print(f"\nscipy {method} vs {ref.stats.solver} ({model}): Δx_end = "
               f"{sp.x[-1] - ref.x[-1]:.1e} m, max|Δv| = {np.max(np.abs(sp.v - ref.v)):.1e} "
               f"m/s, max|ΔP1| = {np.max(np.abs(sp.p1 - ref.p1)):.2f} Pa")
+
+
+# ------------------------------------------------- the run in one compiled call vs the loop
+@pytest.mark.parametrize("output_dt", [None, 1e-3])
+def test_compiled_segment_loop_equals_the_python_loop(output_dt):
+    # Without a progress callback or wall-time limit, simulate() runs every restart segment
+    # in one compiled call (integrate.integrate_segments); with one, it loops in Python over
+    # chunks. With chunks as long as the segments (max_wall_time only, which does not chunk
+    # below a segment here: the square wave's 4 segments are each 0.5 s > t_end/50), the two
+    # must be bit-identical.
+    drive = hd.presets.moog76_102()
+    cmd = hd.commands.square(5.0, 1.0)
+    fast = hd.simulate(drive, cmd, 2.0, output_dt=output_dt)
+    from hydrodrive import simulation as S
+
+    chunks = S._CHUNKS
+    try:
+        S._CHUNKS = 1  # one chunk per segment: the Python loop over the same segments
+        slow = hd.simulate(drive, cmd, 2.0, output_dt=output_dt, max_wall_time=60.0)
+    finally:
+        S._CHUNKS = chunks
+    for name in ("t", "x", "v", "p1", "p2", "ple", "X"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
+    assert (fast.stats.n_steps, fast.stats.n_rhs, fast.stats.n_restarts) == (
+        slow.stats.n_steps, slow.stats.n_rhs, slow.stats.n_restarts)
+
+
+@pytest.mark.parametrize("output_dt", [None, 1e-3])
+def test_step_limit_in_the_compiled_segment_loop(output_dt):
+    with pytest.raises(hd.SimulationError) as info:
+        hd.simulate(hd.presets.moog76_102(), hd.commands.square(5.0, 1.0), 2.0, max_steps=300,
+                    output_dt=output_dt)
+    msg = str(info.value)
+    assert msg.startswith("step limit max_steps = 300 reached")
+    t = float(msg.split("at t = ")[1].split(" s")[0])
+    assert 0.0 < t < 2.0

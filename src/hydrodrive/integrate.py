@@ -346,3 +346,75 @@ def integrate_segment(
                 h *= max(0.1, 0.9 * en ** (-1.0 / order))
             rejected_last = True
     return (hprop if hprop > 0.0 else h), ts, ys, nstore
+
+
+@njit(cache=True)
+def integrate_segments(
+    y, seg, method, P, IP, terms, table, fterms, ftable, ctrl,
+    rtol, atol, wts, t_grid, store_steps, max_steps, stats,
+):
+    """Every restart segment of a run in one compiled call (no Python between segments).
+
+    Parameters
+    ----------
+    y : ndarray
+        State at seg[0, 0] (modified in place to the state at the end).
+    seg : ndarray, shape (m, 4)
+        Rows (t_a [s], t_b [s], t_ref [s], restart 1/0), as ``simulation._segments`` builds
+        them; a restart row starts with a fresh step-size estimate.
+    t_grid : ndarray
+        Sorted output times (ignored if store_steps).
+    Other parameters as :func:`integrate_segment`.
+
+    Returns
+    -------
+    (ts, trefs, ys, n, failed): the stored times, their t_ref, the states, how many, and the
+    index of the segment that stopped with a non-zero ``stats[ST_STATUS]`` or a non-finite
+    state (−1 if none); the first stored row is the initial state at seg[0, 0].
+    """
+    n_state = y.shape[0]
+    cap = 64
+    ts_all = np.empty(cap)
+    tr_all = np.empty(cap)
+    ys_all = np.empty((cap, n_state))
+    ts_all[0] = seg[0, 0]
+    tr_all[0] = seg[0, 0]
+    ys_all[0, :] = y
+    n_all = 1
+    h = -1.0
+    empty = np.empty(0)
+    for k in range(seg.shape[0]):
+        a = seg[k, 0]
+        b = seg[k, 1]
+        tref = seg[k, 2]
+        if seg[k, 3] != 0.0:
+            h = -1.0
+        if store_steps:
+            t_out = empty
+        else:
+            lo = np.searchsorted(t_grid, a, side="right")
+            hi = np.searchsorted(t_grid, b, side="right")
+            t_out = t_grid[lo:hi]
+        h, ts, ys, n = integrate_segment(
+            y, a, b, tref, h, method, P, IP, terms, table, fterms, ftable, ctrl,
+            rtol, atol, wts, t_out, store_steps, max_steps - stats[ST_STEPS], stats,
+        )
+        while n_all + n > ts_all.shape[0]:
+            ts2 = np.empty(2 * ts_all.shape[0])
+            tr2 = np.empty(2 * ts_all.shape[0])
+            ys2 = np.empty((2 * ts_all.shape[0], n_state))
+            ts2[:n_all] = ts_all[:n_all]
+            tr2[:n_all] = tr_all[:n_all]
+            ys2[:n_all] = ys_all[:n_all]
+            ts_all, tr_all, ys_all = ts2, tr2, ys2
+        ts_all[n_all:n_all + n] = ts[:n]
+        tr_all[n_all:n_all + n] = tref
+        ys_all[n_all:n_all + n] = ys[:n]
+        n_all += n
+        finite = True
+        for i in range(n_state):
+            if not math.isfinite(y[i]):
+                finite = False
+        if stats[ST_STATUS] != OK or not finite:
+            return ts_all, tr_all, ys_all, n_all, k
+    return ts_all, tr_all, ys_all, n_all, -1

@@ -198,6 +198,10 @@ def _warm(system: System, y0: np.ndarray) -> None:
     y = y0.copy()
     I.integrate_segment(y, 0.0, 0.0, 0.0, 1.0, I.METHOD_AUTO, *system.args, 1e-6,
                         system.scales * 1e-6, system.weights, np.empty(0), True, 1, stats)
+    stats[:] = 0
+    y = y0.copy()
+    I.integrate_segments(y, np.array([[0.0, 1e-300, 0.0, 1.0]]), I.METHOD_AUTO, *system.args,
+                         1e-6, system.scales * 1e-6, system.weights, np.empty(0), True, 1, stats)
     outputs_many(np.zeros(1), np.zeros(1), y0[None, :].copy(), *_out_args(system))
 
 
@@ -249,6 +253,9 @@ def _run_compiled(system, y0, segments, t_end, solver, _scipy_method, rtol, atol
     method = I.METHODS[solver]
     y = y0.copy()
     stats = np.zeros(I.N_STATS, dtype=np.int64)
+    if progress is None and max_wall_time is None:
+        return _run_compiled_at_once(I, system, y, segments, t_end, method, rtol, atol_v,
+                                     t_grid, max_steps, stats, wall0)
     ts_l, tr_l, ys_l = [np.zeros(1)], [np.zeros(1)], [y0[None, :].copy()]
     store = t_grid is None
     empty = np.empty(0)
@@ -282,6 +289,36 @@ def _run_compiled(system, y0, segments, t_end, solver, _scipy_method, rtol, atol
               n_restart, stats[I.ST_STIFF])
     return (np.concatenate(ts_l), np.concatenate(tr_l), np.concatenate(ys_l), counts,
             "reached t_end", wall0)
+
+
+def _run_compiled_at_once(I, system, y, segments, t_end, method, rtol, atol_v, t_grid,
+                          max_steps, stats, wall0):
+    """All segments in one compiled call (``integrate.integrate_segments``): no Python, and
+    no numba dispatch (~8 µs each), between segments; used when no progress callback or
+    wall-time limit needs control back between chunks. Same results and errors as the loop
+    in :func:`_run_compiled`."""
+    seg = np.array(segments, dtype=np.float64).reshape(-1, 4)
+    store = t_grid is None
+    grid = np.empty(0) if store else t_grid
+    ts, trefs, ys, n, failed = I.integrate_segments(
+        y, seg, method, *system.args, rtol, atol_v, system.weights, grid, store, max_steps,
+        stats,
+    )
+    if failed >= 0:
+        a, b = float(seg[failed, 0]), float(seg[failed, 1])
+        status = int(stats[I.ST_STATUS])
+        if status == I.MAX_STEPS:
+            last = float(ts[n - 1])
+            raise _limit(f"step limit max_steps = {max_steps} reached (raise max_steps, or "
+                         "loosen rtol)", last if last > a else a, t_end)
+        if status == I.STEP_TOO_SMALL:
+            raise _limit("step size underflow: the solver cannot meet the tolerance "
+                         "(try solver='rosenbrock')", a, t_end)
+        raise _limit("state became non-finite", b, t_end)
+    n_restart = int(np.count_nonzero(seg[:, 3])) - 1
+    counts = (stats[I.ST_STEPS], stats[I.ST_RHS], stats[I.ST_REJECT], stats[I.ST_JAC],
+              n_restart, stats[I.ST_STIFF])
+    return ts[:n], trefs[:n], ys[:n], counts, "reached t_end", wall0
 
 
 def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v, t_grid,

@@ -252,7 +252,8 @@ def integrate_segment(
             for j in range(n):
                 if wts[j] > 0.0:
                     dj = 1.4901161193847656e-08 * max(abs(y[j]), atol[j] / rtol * 1e-3, 1e-12)
-                    yt[:] = y
+                    for i in range(n):
+                        yt[i] = y[i]
                     yt[j] += dj
                     rhs(t, t_ref, yt, P, IP, terms, table, fterms, ftable, ctrl, k2)
                     for i in range(n):
@@ -308,20 +309,26 @@ def integrate_segment(
                     if nonsti == 6:
                         iasti = 0
             tn = t_b if last else t + h
+            # element loops rather than slice copies, and _grow only when full: a slice or a
+            # returned tuple of arrays costs reference-count updates on every step
             if store_steps:
-                ts, ys = _grow(ts, ys, nstore)
+                if nstore >= ts.shape[0]:
+                    ts, ys = _grow(ts, ys, nstore)
                 ts[nstore] = tn
-                ys[nstore, :] = y1
+                for i in range(n):
+                    ys[nstore, i] = y1[i]
                 nstore += 1
             else:
                 while jout < t_out.shape[0] and t_out[jout] <= tn:
                     _hermite(t, tn - t, y, f0, y1, k7, t_out[jout], yint)
                     ts[nstore] = t_out[jout]
-                    ys[nstore, :] = yint
+                    for i in range(n):
+                        ys[nstore, i] = yint[i]
                     nstore += 1
                     jout += 1
-            y[:] = y1
-            f0[:] = k7
+            for i in range(n):
+                y[i] = y1[i]
+                f0[i] = k7[i]
             t = tn
             # PI control, fac = 0.9·en^(-0.7/q)·errold^(0.4/q), through logs: one log and one
             # exp per step instead of two pow calls (~60 ns a step on the 2026-12-16 host)

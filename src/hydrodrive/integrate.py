@@ -60,7 +60,7 @@ RD = 1.0 / (2.0 + math.sqrt(2.0))
 RE32 = 6.0 + math.sqrt(2.0)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _err_norm(err, y0, y1, rtol, atol, wts):
     """Weighted RMS norm of the local error over the states in use (wts > 0)."""
     s = 0.0
@@ -74,7 +74,7 @@ def _err_norm(err, y0, y1, rtol, atol, wts):
     return math.sqrt(s / m)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _hermite(t0, h, y0, f0, y1, f1, t, out):
     """Cubic Hermite interpolant of one step at time t (t0 <= t <= t0 + h)."""
     th = (t - t0) / h
@@ -86,7 +86,7 @@ def _hermite(t0, h, y0, f0, y1, f1, t, out):
         out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _grow(ts, ys, n):
     if n < ts.shape[0]:
         return ts, ys
@@ -97,7 +97,7 @@ def _grow(ts, ys, n):
     return ts2, ys2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _initial_step(
     t, y, f0, t_ref, P, IP, terms, table, fterms, ftable, ctrl, rtol, atol, wts, span
 ):
@@ -132,7 +132,7 @@ def _initial_step(
     return h if h > 0.0 else h0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate_segment(
     y, t_a, t_b, t_ref, h, method, P, IP, terms, table, fterms, ftable, ctrl,
     rtol, atol, wts, t_out, store_steps, max_steps, stats,
@@ -355,7 +355,7 @@ def integrate_segment(
     return (hprop if hprop > 0.0 else h), ts, ys, nstore
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate_segments(
     y, seg, method, P, IP, terms, table, fterms, ftable, ctrl,
     rtol, atol, wts, t_grid, store_steps, max_steps, stats,

@@ -92,7 +92,7 @@ def voltages(draw):
 # the example database (whose saved examples steer generation: a local run and CI then saw
 # different cases) so every checkout tests the same 200 cases; explore with more
 # (max_examples=10000, derandomize=False) when changing the models:
-# 3 × 3000 + 10000 + 3000 + 10000 such examples were run while writing this, and what they
+# 3 × 3000 + 10000, then 3000 + 3 × 10000 such examples were run while writing this; what they
 # found is fixed (the regression tests below) or kept as strict xfails.
 @settings(max_examples=200, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow])

@@ -230,6 +230,20 @@ def _segments(
     return out
 
 
+def _segment_failure(I, stats, t_last: float, a: float, b: float, max_steps: int,
+                     t_end: float) -> SimulationError:
+    """The error for a segment [a, b] [s] that stopped with ``stats[ST_STATUS]`` set or a
+    non-finite state; ``t_last`` [s] is its last stored time (or a)."""
+    status = int(stats[I.ST_STATUS])
+    if status == I.MAX_STEPS:
+        return _limit(f"step limit max_steps = {max_steps} reached (raise max_steps, or "
+                      "loosen rtol)", t_last, t_end)
+    if status == I.STEP_TOO_SMALL:
+        return _limit("step size underflow: the solver cannot meet the tolerance "
+                      "(try solver='rosenbrock')", a, t_end)
+    return _limit("state became non-finite", b, t_end)
+
+
 def _limit(msg: str, t: float, t_end: float) -> SimulationError:
     return SimulationError(f"{msg} at t = {t:.6g} s of t_end = {t_end:.6g} s")
 
@@ -275,15 +289,9 @@ def _run_compiled(system, y0, segments, t_end, solver, _scipy_method, rtol, atol
         ts_l.append(ts[:n])
         tr_l.append(np.full(n, tref))
         ys_l.append(ys[:n])
-        status = int(stats[I.ST_STATUS])
-        if status == I.MAX_STEPS:
-            raise _limit(f"step limit max_steps = {max_steps} reached (raise max_steps, or "
-                         "loosen rtol)", float(ts[n - 1]) if n else a, t_end)
-        if status == I.STEP_TOO_SMALL:
-            raise _limit("step size underflow: the solver cannot meet the tolerance "
-                         "(try solver='rosenbrock')", a, t_end)
-        if not np.all(np.isfinite(y)):
-            raise _limit("state became non-finite", b, t_end)
+        if int(stats[I.ST_STATUS]) != I.OK or not np.all(np.isfinite(y)):
+            raise _segment_failure(I, stats, float(ts[n - 1]) if n else a, a, b, max_steps,
+                                   t_end)
         wall0 = _checkpoint(progress, b, t_end, wall0, max_wall_time)
     counts = (stats[I.ST_STEPS], stats[I.ST_RHS], stats[I.ST_REJECT], stats[I.ST_JAC],
               n_restart, stats[I.ST_STIFF])
@@ -306,15 +314,8 @@ def _run_compiled_at_once(I, system, y, segments, t_end, method, rtol, atol_v, t
     )
     if failed >= 0:
         a, b = float(seg[failed, 0]), float(seg[failed, 1])
-        status = int(stats[I.ST_STATUS])
-        if status == I.MAX_STEPS:
-            last = float(ts[n - 1])
-            raise _limit(f"step limit max_steps = {max_steps} reached (raise max_steps, or "
-                         "loosen rtol)", last if last > a else a, t_end)
-        if status == I.STEP_TOO_SMALL:
-            raise _limit("step size underflow: the solver cannot meet the tolerance "
-                         "(try solver='rosenbrock')", a, t_end)
-        raise _limit("state became non-finite", b, t_end)
+        # the last stored time, if the failed segment stored any (they are all > a)
+        raise _segment_failure(I, stats, max(float(ts[n - 1]), a), a, b, max_steps, t_end)
     n_restart = int(np.count_nonzero(seg[:, 3])) - 1
     counts = (stats[I.ST_STEPS], stats[I.ST_RHS], stats[I.ST_REJECT], stats[I.ST_JAC],
               n_restart, stats[I.ST_STIFF])

@@ -109,7 +109,6 @@ def x_exact(av1: float, av2: float, gamma: float) -> float:
     if lo == 0.0:
         x = t4 if small else 1.0
     # the true X lies in [1, γ²]; rounding may step one ulp outside: keep it inside
-    # (selects, not min/max, which cost 1.5 ns per call here)
     x_lo = 1.0 if gamma >= 1.0 else t4
     x_hi = t4 if gamma >= 1.0 else 1.0
     x = x_lo if x < x_lo else x

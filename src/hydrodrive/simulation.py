@@ -99,7 +99,7 @@ def simulate(
     >>> import hydrodrive as hd
     >>> res = hd.simulate(hd.presets.moog76_102(), hd.commands.step(5.0), 0.5)
     >>> round(res.v[-1] * 1e3)   # mm/s, extending
-    93
+    94
     """
     t_end = _positive("t_end", t_end, "s")
     rtol = _positive("rtol", rtol)

@@ -331,5 +331,9 @@ def test_model_validity_warning_is_printed_and_kept(tmp_path: Path, capsys) -> N
     code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "f", "-q", "--set",
                         'load.force="-1500 N"', "--set", 'supply.ps="20 bar"', "--model",
                         "fundamental", *SHORT], capsys)
-    assert code == 0 and err == ""
-    assert json.loads((tmp_path / "f" / "summary.json").read_text())["warnings"] == []
+    # the fundamental model cavitates (no warning for that), but holding the pulling load at
+    # rest needs P2 = 1500 N / A2 = 25.9 bar, above the 20-bar supply: said once
+    assert code == 0 and err.startswith("warning: fundamental model: P2 = 25.86 bar")
+    assert len(err.splitlines()) == 1 and "cavitation" not in err
+    saved = json.loads((tmp_path / "f" / "summary.json").read_text())["warnings"]
+    assert saved == [err.strip().removeprefix("warning: ")]

@@ -110,10 +110,12 @@ def test_random_drives_and_commands_stay_finite(drive, command, model, t_end, x0
         r = hd.simulate(drive, command, t_end, model=model,
                         x0=x0_frac * drive.cylinder.stroke, x_rate=x_rate, x_factor=x_factor,
                         solver=solver)
-    # a generalised run warns exactly when its algebraic P1 or P2 went 1 kPa below p_cav
+    # a run warns of cavitation exactly when its P1 or P2 went 1 kPa below p_cav (other
+    # validity warnings, e.g. end-stop contacts: tests/test_validity.py)
     pmin = min(r.p1.min(), r.p2.min())
-    below = model == "generalised" and pmin < drive.fluid.p_cav - CAV_MARGIN
-    assert len(caught) == len(r.meta["warnings"]) and bool(caught) == below
+    below = pmin < drive.fluid.p_cav - CAV_MARGIN
+    cav = [n for n in r.meta["warnings"] if "below the cavitation pressure" in n]
+    assert len(caught) == len(r.meta["warnings"]) and bool(cav) == below
     assert r.stats.success and r.t[-1] == pytest.approx(t_end, rel=1e-12)
     for name in FIELDS:
         arr = getattr(r, name)

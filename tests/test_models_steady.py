@@ -25,7 +25,6 @@ after t_end (measured and asserted) plus the integrator's rtol. The gas model
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -354,8 +353,10 @@ def test_generalised_model_warns_when_it_leaves_its_validity():
     assert "fluid.p_cav = -0.95 bar" in note and "model='fundamental'" in note
     assert r.meta["warnings"] == [note] and r.summary()["warnings"] == [note]
     assert r.p1.min() < drive.fluid.p_cav - 1e3
-    # the fundamental model cavitates instead and says nothing
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
+    # the fundamental model cavitates instead and says nothing about cavitation; it says
+    # that holding this pulling load at rest needs P2 = 1500 N / A2 = 25.9 bar > Ps = 20 bar
+    with pytest.warns(hd.ModelValidityWarning) as caught:
         f = hd.simulate(drive, volts, 0.1, model="fundamental", x0=0.02, output_dt=1e-3)
-    assert f.meta["warnings"] == [] and f.summary()["warnings"] == []
+    assert len(caught) == 1 and f.meta["warnings"] == [str(caught[0].message)]
+    assert f.meta["warnings"][0].startswith("fundamental model: P2 = 25.86 bar (gauge) at t = 0 s")
+    assert "initial state" in f.meta["warnings"][0]

@@ -454,7 +454,10 @@ class Result:
             ``peaks``: ``max_abs_v`` [m/s], ``max_p1``, ``min_p1``, ``max_p2``, ``min_p2``,
             ``min_pressure`` (lowest chamber pressure), ``max_abs_ple`` [Pa]; ``stats``: the
             solver statistics; ``warnings``: where the run left its model's validity
-            (:class:`~hydrodrive.errors.ModelValidityWarning`), else empty; ``units``: unit
+            (:class:`~hydrodrive.errors.ModelValidityWarning`: pressures outside
+            [p_cav, Ps], end stops hit; :mod:`hydrodrive.validity`), else empty;
+            ``contacts``: the end-stop contacts, each ``end`` ("cap" or "rod"), ``t_start``,
+            ``t_end`` [s], ``peak_force`` [N], ``max_penetration`` [m]; ``units``: unit
             of every entry above. Non-finite numbers (a failed run) are given as None so
             that the dict stays strict JSON.
         """
@@ -482,6 +485,7 @@ class Result:
         units.update({k: VARIABLES[k][0] for k in final})
         units.update({"max_abs_v": "m/s"})
         units.update({k: "Pa" for k in peaks if k != "max_abs_v"})
+        units.update({"peak_force": "N", "max_penetration": "m"})  # of each contact
         return {
             "model": self.model,
             "hydrodrive_version": _version(),
@@ -493,5 +497,6 @@ class Result:
             "peaks": peaks,
             "stats": self.stats.to_dict(),
             "warnings": [str(w) for w in self.meta.get("warnings", [])],
+            "contacts": [dict(c) for c in self.meta.get("contacts", [])],
             "units": units,
         }

@@ -9,17 +9,16 @@ from collections.abc import Callable
 
 import numpy as np
 
+from hydrodrive import validity
 from hydrodrive.errors import ModelValidityWarning, ParameterError, SimulationError
 from hydrodrive.models import layout as L
 from hydrodrive.models.system import System, build
 from hydrodrive.params import Drive
-from hydrodrive.physics.fluid import P_SMOOTH
 from hydrodrive.result import Result, SolverStats
 
 SOLVERS = ("auto", "rk45", "rosenbrock", "scipy")
 SCIPY_METHODS = ("LSODA", "Radau", "BDF", "RK45", "DOP853")
 _CHUNKS = 50  # progress / wall-time checks per run
-CAV_MARGIN = 10 * P_SMOOTH  # [Pa] tolerated dip below p_cav (the softplus width, fluid.py)
 
 
 def _positive(name: str, value, unit: str = "") -> float:
@@ -149,43 +148,14 @@ def simulate(
     cols = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(L.OUTPUTS)}
     if model == "fundamental":
         cols["X"] = np.full(ts.shape, np.nan)
-    notes = _validity(model, ts, cols, drive)
+    notes, contacts = validity.check(model, ts, cols, drive)
     for note in notes:
         warnings.warn(note, ModelValidityWarning, stacklevel=2)
     return Result(t=ts, **cols, stats=stats, model=model, drive=drive,
                   meta={"x_factor": x_factor, "x_rate": x_rate, "t_end": t_end,
                         "output_dt": output_dt, "solver": solver,
-                        "stiff_switches": int(counts[5]), "warnings": notes})
-
-
-def _validity(model: str, ts: np.ndarray, cols: dict, drive: Drive) -> list[str]:
-    """Why the run left its model's range of validity, one sentence each (or none).
-
-    The generalised model's P1 and P2 are algebraic (eqs 21-22), not states with a
-    cavitation floor. B(P) -> 0 near p_cav slows PLE (eq 23), which holds them within a few
-    P_SMOOTH of p_cav in a fast reversal, but an overrunning load puts eq 21's P1 bars below
-    it. A real chamber cannot fall below the cavitation pressure p_cav [Pa], so a sample
-    more than CAV_MARGIN = 10·P_SMOOTH = 1 kPa below it means that the run is not physical
-    from then on. The fundamental model integrates P1 and P2 with the gas bulk modulus of
-    physics/fluid.py and cavitates instead.
-    """
-    if model != "generalised":
-        return []
-    p_cav = drive.fluid.p_cav
-    notes = []
-    for name in ("p1", "p2"):
-        p = cols[name]
-        below = np.flatnonzero(p < p_cav - CAV_MARGIN)
-        if below.size:
-            i = int(below[0])
-            notes.append(
-                f"generalised model: {name.upper()} = {p[i] / 1e5:.4g} bar (gauge) at "
-                f"t = {ts[i]:.6g} s, lowest {p.min() / 1e5:.4g} bar, is more than 1 kPa "
-                f"below the cavitation pressure fluid.p_cav = {p_cav / 1e5:.4g} bar; its "
-                "chamber pressures are algebraic (eqs 21-22) and cannot cavitate, so the run "
-                "is not physical from then on; use the fundamental model "
-                "(model='fundamental', or --model fundamental on the command line)")
-    return notes
+                        "stiff_switches": int(counts[5]), "warnings": notes,
+                        "contacts": [c.to_dict() for c in contacts[:validity.MAX_CONTACTS]]})
 
 
 def _warm(system: System, y0: np.ndarray) -> None:

@@ -7,7 +7,9 @@ listed (when, which end, peak force). docs/models.md, "Validity limits".
 
 from __future__ import annotations
 
+import json
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,9 +17,11 @@ import pytest
 import hydrodrive as hd
 from hydrodrive import commands as c
 from hydrodrive import validity
+from hydrodrive.cli import main
 from hydrodrive.physics.load import ENDSTOP_FADE
 
 DRIVE = hd.presets.moog76_102()
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def _run(drive, command, t_end, **kw):
@@ -157,3 +161,22 @@ def test_sawtooth_60s_drifts_onto_the_stop_and_hits_it_every_cycle():
 def test_a_run_inside_its_validity_is_silent():
     r, notes = _run(DRIVE, c.square(5.0, 0.5), 2.0, output_dt=1e-3)
     assert notes == [] and r.meta["contacts"] == [] and r.summary()["contacts"] == []
+
+
+def test_cli_run_prints_and_saves_the_warnings_and_contacts(tmp_path, capsys):
+    # the command: summary.json had max_p1 = 2.796e7 and "warnings": []
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as info:
+        main(["run", str(EXAMPLES / "square.toml"), "-o", str(out), "-q",
+              "--set", 'supply.ps="210 bar"'])
+    assert info.value.code in (0, None)
+    err = capsys.readouterr().err.splitlines()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["peaks"]["max_p1"] == pytest.approx(2.796e7, rel=1e-3)
+    assert [f"warning: {w}" for w in summary["warnings"]] == err
+    assert len(err) == 2 and "P1 = 279.6 bar" in err[0] and "above the supply" in err[0]
+    assert err[1].startswith("warning: end stop hit: 1 contact with the rod end")
+    (contact,) = summary["contacts"]
+    assert contact["end"] == "rod" and contact["t_start"] == pytest.approx(0.77, abs=5e-3)
+    assert contact["peak_force"] == pytest.approx(210e5 * DRIVE.cylinder.a1, rel=1e-3)
+    assert summary["units"]["peak_force"] == "N"

@@ -142,7 +142,7 @@ def test_to_xarray_attributes():
     assert ds["time"].attrs["units"] == "s"
     for name in SERIES:
         assert ds[name].dims == ("time",)
-        assert ds[name].attrs["units"] == VARIABLES[name][0]
+        assert ds[name].attrs["units"] == r.units[name]
         assert ds[name].attrs["long_name"] == VARIABLES[name][1]
     assert ds.attrs["model"] == "generalised"
     assert ds.attrs["hydrodrive_version"] == hydrodrive.__version__
@@ -164,11 +164,12 @@ def test_parquet_round_trip_with_units(tmp_path, model):
         for var in VARIABLES:
             np.testing.assert_array_equal(df[var].to_numpy(), getattr(r, var))
         schema = pq.read_schema(path)
-        for var, (unit, long) in VARIABLES.items():
+        for var, (_, long) in VARIABLES.items():
+            unit = r.units[var]
             assert schema.field(var).metadata[b"unit"].decode() == unit
             assert schema.field(var).metadata[b"long_name"].decode() == long
         meta = json.loads(schema.metadata[b"hydrodrive"])
-        assert meta["units"] == {k: u for k, (u, _) in VARIABLES.items()}
+        assert meta["units"] == r.units
         assert meta["model"] == model
         assert Drive.from_dict(json.loads(meta["parameters"])) == r.drive
     assert _leftovers(tmp_path) == []
@@ -178,12 +179,13 @@ def test_csv_round_trip_units_in_column_names(tmp_path):
     r = analytic("fundamental")
     path = r.save(tmp_path / "run.csv")
     df = pd.read_csv(path)
-    expected = [f"{n}[{u}]" for n, (u, _) in VARIABLES.items()]
+    expected = [f"{n}[{u}]" for n, u in r.units.items()]
     assert list(df.columns) == expected
     assert "p1[Pa]" in df.columns and "q2[m^3/s]" in df.columns and "X[-]" in df.columns
-    for name, (unit, _) in VARIABLES.items():
+    for name, unit in r.units.items():
         np.testing.assert_array_equal(df[f"{name}[{unit}]"].to_numpy(), getattr(r, name))
     assert df["X[-]"].isna().all()  # the fundamental model has no X factor
+    assert df["ref[-]"].isna().all() and df["error[-]"].isna().all()  # open loop
     assert _leftovers(tmp_path) == []
 
 
@@ -195,7 +197,7 @@ def test_netcdf_round_trip(tmp_path):
     np.testing.assert_array_equal(ds["time"].to_numpy(), r.t)
     for name in SERIES:
         np.testing.assert_array_equal(ds[name].to_numpy(), getattr(r, name))
-        assert ds[name].attrs["units"] == VARIABLES[name][0]
+        assert ds[name].attrs["units"] == r.units[name]
     assert ds["time"].attrs["units"] == "s"
     assert ds.attrs["model"] == "generalised"
     assert Drive.from_dict(json.loads(ds.attrs["parameters"])) == r.drive
@@ -206,7 +208,7 @@ def test_netcdf_round_trip(tmp_path):
 def test_explicit_format_overrides_extension(tmp_path):
     r = analytic(n=5)
     path = r.save(tmp_path / "run.dat", format="csv")
-    assert pd.read_csv(path).shape == (5, 13)
+    assert pd.read_csv(path).shape == (5, 15)
     with pytest.raises(ParameterError, match="format"):
         r.save(tmp_path / "run.csv", format="excel")
 
@@ -351,3 +353,39 @@ def test_summary_of_a_failed_run_stays_strict_json():
     json.dumps(s, allow_nan=False)
     assert s["final"]["v"] is None
     assert s["peaks"]["max_abs_v"] is not None
+
+
+# ----------------------------------------------------- reference and tracking error
+def test_closed_loop_result_stores_reference_and_tracking_error(tmp_path):
+    import hydrodrive as hd
+    from hydrodrive import commands as c
+
+    drive = hd.presets.moog76_102()
+    pos = c.position_control(0.125 + c.step(0.05, t0=0.2), kp=500.0)
+    r = hd.simulate(drive, pos, 0.5, output_dt=1e-3)
+    assert r.meta["control"] == "position" and r.units["ref"] == r.units["error"] == "m"
+    before, after = r.t < 0.2, r.t > 0.2
+    np.testing.assert_array_equal(r.ref[before], 0.125)
+    np.testing.assert_array_equal(r.ref[after], 0.175)
+    np.testing.assert_allclose(r.error, r.ref - r.x, rtol=0, atol=1e-15)
+    assert r.error[np.searchsorted(r.t, 0.2001)] == pytest.approx(0.05, abs=1e-3)
+    # the sample at the step time belongs to the piece before it (t_ref of its segment)
+    assert r.ref[np.flatnonzero(r.t == 0.2)[0]] == 0.125
+    df = pd.read_csv(r.save(tmp_path / "p.csv"))
+    np.testing.assert_array_equal(df["ref[m]"].to_numpy(), r.ref)
+    vel = c.velocity_control(0.09, kp=5.0, ki=2000.0, u_min=-5.0)
+    rv = hd.simulate(drive, vel, 0.3, output_dt=1e-3)
+    assert rv.meta["control"] == "velocity" and rv.units["error"] == "m/s"
+    np.testing.assert_array_equal(rv.ref, 0.09)
+    np.testing.assert_allclose(rv.error, 0.09 - rv.v, rtol=0, atol=1e-15)
+    # open loop: NaN, unit "-"
+    ro = hd.simulate(drive, c.step(2.0), 0.05, output_dt=1e-3)
+    assert ro.meta["control"] == "open loop" and np.isnan(ro.ref).all()
+    assert np.isnan(ro.error).all() and ro.units["ref"] == "-"
+
+
+def test_result_control_must_be_known():
+    r = analytic(n=3)
+    with pytest.raises(ParameterError, match="result.meta.control"):
+        Result(**{n: getattr(r, n) for n in VARIABLES}, stats=r.stats, model=r.model,
+               drive=r.drive, meta={"control": "torque"})

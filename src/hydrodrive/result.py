@@ -30,6 +30,10 @@ __all__ = ["MODELS", "VARIABLES", "Result", "SolverStats"]
 #: Model names a Result can carry.
 MODELS = ("generalised", "fundamental")
 
+_LOOP_UNIT = "m or m/s"  # of ref and error: m (position control), m/s (velocity control)
+#: unit of ref and error by Result.meta["control"]
+LOOP_UNITS = {"position": "m", "velocity": "m/s", "open loop": "-"}
+
 #: Result variable → (SI unit, long name). ``t`` is the time axis; the others are sampled at t.
 VARIABLES: dict[str, tuple[str, str]] = {
     "t": ("s", "time"),
@@ -45,6 +49,8 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "ple": ("Pa", "effective load pressure (P1*A1 - P2*A2)/AE"),
     "q1": ("m^3/s", "flow into the piston-side chamber"),
     "q2": ("m^3/s", "flow out of the rod-side chamber"),
+    "ref": (_LOOP_UNIT, "closed-loop reference: position [m] or velocity [m/s]; NaN open loop"),
+    "error": (_LOOP_UNIT, "tracking error: reference - measured; NaN open loop"),
 }
 
 _SERIES = [name for name in VARIABLES if name != "t"]
@@ -165,7 +171,14 @@ class Result:
         The parameters that were simulated.
     meta : dict
         Free-form metadata (command description, settings ...); JSON-serialisable values are
-        kept as they are in files, others as their repr.
+        kept as they are in files, others as their repr. ``meta["control"]`` (``"position"``,
+        ``"velocity"`` or ``"open loop"``, the default) sets the unit of `ref` and `error`.
+    ref : numpy.ndarray, optional
+        Closed-loop reference: position [m] or velocity [m/s]; all NaN in open loop (the
+        default).
+    error : numpy.ndarray, optional
+        Tracking error, reference − measured position [m] or velocity [m/s] (the controller's
+        e); all NaN in open loop (the default).
 
     Notes
     -----
@@ -190,11 +203,16 @@ class Result:
     model: str
     drive: Drive
     meta: dict[str, Any] = field(default_factory=dict)
+    ref: np.ndarray | None = None
+    error: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = None
         for name in VARIABLES:
-            arr = np.asarray(getattr(self, name), dtype=np.float64)
+            value = getattr(self, name)
+            if value is None and name in ("ref", "error"):
+                value = np.full(np.shape(self.t), np.nan)
+            arr = np.asarray(value, dtype=np.float64)
             if arr.ndim != 1:
                 raise ParameterError(f"result.{name}", arr.shape, "must be a 1-D array")
             if n is None:
@@ -215,6 +233,18 @@ class Result:
         if not isinstance(self.drive, Drive):
             raise ParameterError("result.drive", self.drive, "must be a hydrodrive Drive")
         self.meta = dict(self.meta)
+        control = self.meta.get("control", "open loop")
+        if control not in LOOP_UNITS:
+            raise ParameterError("result.meta.control", control,
+                                 "must be one of " + ", ".join(LOOP_UNITS))
+
+    @property
+    def units(self) -> dict[str, str]:
+        """SI unit of every variable (``t`` and the series); `ref` and `error` in the unit
+        of the controlled quantity (``"-"`` in open loop, where they are NaN)."""
+        units = {name: unit for name, (unit, _) in VARIABLES.items()}
+        units["ref"] = units["error"] = LOOP_UNITS[self.meta.get("control", "open loop")]
+        return units
 
     # ------------------------------------------------------------------ basics
     def __len__(self) -> int:
@@ -248,7 +278,8 @@ class Result:
         Returns
         -------
         pandas.DataFrame
-            One column per variable (``u, xs, av1, av2, X, x, v, p1, p2, ple, q1, q2``), SI;
+            One column per variable (``u, xs, av1, av2, X, x, v, p1, p2, ple, q1, q2, ref,
+            error``), SI;
             ``df.attrs["units"]`` maps every column and ``"t"`` to its unit,
             ``df.attrs["long_names"]`` to a description, ``df.attrs["model"]`` is the model.
         """
@@ -258,7 +289,7 @@ class Result:
             {name: getattr(self, name) for name in _SERIES},
             index=pd.Index(self.t, name="t"),
         )
-        df.attrs["units"] = {name: unit for name, (unit, _) in VARIABLES.items()}
+        df.attrs["units"] = self.units
         df.attrs["long_names"] = {name: long for name, (_, long) in VARIABLES.items()}
         df.attrs["model"] = self.model
         return df
@@ -278,7 +309,7 @@ class Result:
         import xarray as xr
 
         data_vars = {
-            name: ("time", getattr(self, name), {"units": VARIABLES[name][0],
+            name: ("time", getattr(self, name), {"units": self.units[name],
                                                  "long_name": VARIABLES[name][1]})
             for name in _SERIES
         }
@@ -355,10 +386,11 @@ class Result:
         fields = [
             pa.field(name, pa.float64(), nullable=False,
                      metadata={"unit": unit, "long_name": long})
-            for name, (unit, long) in VARIABLES.items()
+            for name, unit, (_, long) in zip(VARIABLES, self.units.values(),
+                                             VARIABLES.values(), strict=True)
         ]
         meta = dict(self._attrs())
-        meta["units"] = {name: unit for name, (unit, _) in VARIABLES.items()}
+        meta["units"] = self.units
         meta["long_names"] = {name: long for name, (_, long) in VARIABLES.items()}
         schema = pa.schema(fields, metadata={"hydrodrive": _jsonable(meta)})
         table = pa.Table.from_arrays([pa.array(getattr(self, n)) for n in VARIABLES],
@@ -367,7 +399,7 @@ class Result:
 
     def _write_csv(self, tmp: Path) -> None:
         df = self.to_pandas().reset_index()
-        df.columns = [f"{name}[{VARIABLES[name][0]}]" for name in df.columns]
+        df.columns = [f"{name}[{self.units[name]}]" for name in df.columns]
         df.to_csv(tmp, index=False, lineterminator="\n")
 
     # ------------------------------------------------------------------- plot

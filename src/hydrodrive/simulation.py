@@ -9,7 +9,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from hydrodrive import validity
+from hydrodrive import commands, validity
 from hydrodrive.errors import ModelValidityWarning, ParameterError, SimulationError
 from hydrodrive.models import layout as L
 from hydrodrive.models.system import System, build
@@ -91,7 +91,8 @@ def simulate(
     Returns
     -------
     Result
-        Time series in SI (t, u, xs, av1, av2, X, x, v, p1, p2, ple, q1, q2) and statistics.
+        Time series in SI (t, u, xs, av1, av2, X, x, v, p1, p2, ple, q1, q2, ref, error)
+        and statistics.
 
     Examples
     --------
@@ -151,9 +152,11 @@ def simulate(
     notes, contacts = validity.check(model, ts, cols, drive)
     for note in notes:
         warnings.warn(note, ModelValidityWarning, stacklevel=2)
-    return Result(t=ts, **cols, stats=stats, model=model, drive=drive,
+    ref, error = commands.tracking(command, ts, trefs, cols["x"], cols["v"])
+    control = command.mode if isinstance(command, commands.Controller) else "open loop"
+    return Result(t=ts, **cols, stats=stats, model=model, drive=drive, ref=ref, error=error,
                   meta={"x_factor": x_factor, "x_rate": x_rate, "t_end": t_end,
-                        "output_dt": output_dt, "solver": solver,
+                        "output_dt": output_dt, "solver": solver, "control": control,
                         "stiff_switches": int(counts[5]), "warnings": notes,
                         "contacts": [c.to_dict() for c in contacts[:validity.MAX_CONTACTS]]})
 

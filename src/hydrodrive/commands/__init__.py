@@ -40,6 +40,7 @@ from hydrodrive.commands.control import (
     evaluate,
     pack,
     position_control,
+    tracking,
     velocity_control,
 )
 from hydrodrive.commands.csv_table import table_from_csv
@@ -121,5 +122,6 @@ __all__ = [
     "table",
     "table_from_csv",
     "triangle",
+    "tracking",
     "velocity_control",
 ]

@@ -240,3 +240,46 @@ def evaluate(command: Signal | Controller | float, t: Any, t_ref: Any = None) ->
     for i in range(flat_t.size):
         out[i] = _kernels().signal_value(float(flat_t[i]), float(flat_r[i]), terms, table)
     return out.reshape(ta.shape)
+
+
+def tracking(
+    command: Signal | Controller | float, t: np.ndarray, t_ref: np.ndarray, x: np.ndarray,
+    v: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Reference and tracking error of a closed loop along a run (NaN in open loop).
+
+    Parameters
+    ----------
+    command : Signal, Controller or float
+        What drove the valve.
+    t, t_ref : numpy.ndarray
+        Sample times [s] and the piece-selecting times of the run's restart segments [s]
+        (as in :func:`signal_value`, so that a sample at a jump shows the piece it belongs to).
+    x, v : numpy.ndarray
+        Piston position [m] and velocity [m/s] at ``t``.
+
+    Returns
+    -------
+    (ref, error) : numpy.ndarray
+        ``ref`` is the controller's reference ([m] for position control, [m/s] for velocity
+        control) and ``error = ref − measured``, the same ``e`` the controller acts on; both
+        all NaN for an open-loop command.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hydrodrive import commands as c
+    >>> t = np.array([0.0, 0.5, 1.0])
+    >>> ref, err = c.tracking(c.position_control(c.step(0.1, t0=0.5), kp=500.0), t, t,
+    ...                       np.array([0.0, 0.02, 0.09]), np.zeros(3))
+    >>> ref, err.round(6)
+    (array([0. , 0.1, 0.1]), array([0.  , 0.08, 0.01]))
+    """
+    ta = np.asarray(t, dtype=np.float64)
+    if not isinstance(command, Controller):
+        nan = np.full(ta.shape, np.nan)
+        return nan, nan.copy()
+    ref = np.broadcast_to(command.reference(ta, np.asarray(t_ref, dtype=np.float64)),
+                          ta.shape).astype(np.float64)
+    measured = np.asarray(x if command.mode == "position" else v, dtype=np.float64)
+    return ref, ref - measured

@@ -296,28 +296,104 @@ def test_plot_writes_a_non_empty_file(tmp_path, ext, magic):
     assert len(data) > 1000
     assert magic in data[:400]
     assert _leftovers(tmp_path) == []
-    assert "generalised" in fig._suptitle.get_text() and "rk45" in fig._suptitle.get_text()
+    # the title names the case, not the solver statistics
+    assert fig._suptitle.get_text() == "generalised model\nsine 1.5 Hz, supply 70 bar"
+
+
+def _lines(ax) -> dict[str, object]:
+    return {ln.get_label(): ln for ln in ax.get_lines()}
 
 
 def test_plot_panels():
     r = analytic()
     fig = r.plot()
     axes = fig.get_axes()
-    assert len(axes) == 5  # four panels + the X-factor twin axis
+    assert len(axes) == 6  # five panels + the X-factor twin axis
     labels = [ax.get_ylabel() for ax in axes]
-    assert labels[:4] == ["spool xs [µm]", "pressure [bar]", "velocity [mm/s]",
-                          "position [mm]"]
-    assert labels[4] == "X factor [-]"
-    # panels share the time axis
-    ax_s, ax_p, ax_v, ax_x = axes[:4]
-    assert ax_s.get_shared_x_axes().joined(ax_s, ax_x)
-    # values are drawn in the plot units
-    np.testing.assert_allclose(ax_p.get_lines()[0].get_ydata(), r.p1 / 1e5)
-    np.testing.assert_allclose(ax_v.get_lines()[0].get_ydata(), r.v * 1e3)
-    np.testing.assert_allclose(ax_x.get_lines()[0].get_ydata(), r.x * 1e3)
-    np.testing.assert_allclose(ax_s.get_lines()[0].get_ydata(), r.xs * 1e6)
-    assert len(r.plot(show_x=False).get_axes()) == 4
-    assert len(analytic("fundamental").plot().get_axes()) == 4  # no X factor to show
+    assert labels == ["command [V]", "spool xs [µm]", "pressure [bar]", "velocity [mm/s]",
+                      "position [mm]", "X factor [-]"]
+    ax_u, ax_s, ax_p, ax_v, ax_x, ax_X = axes
+    assert ax_s.get_shared_x_axes().joined(ax_u, ax_x)
+    # values are drawn in the plot units, legend entries in words with units
+    lines = _lines(ax_p)
+    np.testing.assert_allclose(lines["P1 piston side [bar]"].get_ydata(), r.p1 / 1e5)
+    np.testing.assert_allclose(lines["P2 rod side [bar]"].get_ydata(), r.p2 / 1e5)
+    np.testing.assert_allclose(lines["PLE load pressure [bar]"].get_ydata(), r.ple / 1e5)
+    np.testing.assert_allclose(lines["supply Ps = 70 bar"].get_ydata(), [70.0, 70.0])
+    np.testing.assert_allclose(_lines(ax_u)["valve command u [V], open loop"].get_ydata(), r.u)
+    np.testing.assert_allclose(_lines(ax_v)["piston velocity [mm/s]"].get_ydata(), r.v * 1e3)
+    np.testing.assert_allclose(_lines(ax_x)["piston position [mm]"].get_ydata(), r.x * 1e3)
+    np.testing.assert_allclose(_lines(ax_s)["spool position xs [µm] (left)"].get_ydata(),
+                               r.xs * 1e6)
+    np.testing.assert_allclose(_lines(ax_X)["X factor [-] (right)"].get_ydata(), r.X)
+    legend = [t.get_text() for t in ax_s.get_legend().get_texts()]
+    assert legend == ["spool position xs [µm] (left)",
+                      "underlap, all 4 edges open (±4.5 µm)", "X factor [-] (right)"]
+    assert all(ax.get_legend() is not None for ax in axes[:5])
+    assert len(r.plot(show_x=False).get_axes()) == 5
+    assert len(analytic("fundamental").plot().get_axes()) == 5  # no X factor to show
+
+
+def _band(fig) -> list[float]:
+    """The dashed lap-band edges of the spool panel [µm]."""
+    ax_s = fig.get_axes()[1]
+    return sorted(ln.get_ydata()[0] for ln in ax_s.get_lines() if ln.get_linestyle() == "--")
+
+
+def test_plot_underlap_band_follows_the_per_edge_laps():
+    # issue: the band was drawn at ±ports.underlap even when ports.laps overrides it
+    drive = Drive().replace(**{"ports.laps": (2e-6, 3e-6, 8e-6, 6e-6)})
+    fig = analytic(drive=drive).plot()
+    # P->A and B->T open above -min(2, 3) µm, A->T and P->B below min(8, 6) µm
+    assert _band(fig) == pytest.approx([-2.0, 6.0])
+    legend = [t.get_text() for t in fig.get_axes()[1].get_legend().get_texts()]
+    assert "underlap, all 4 edges open (-2 to 6 µm)" in legend
+    over = Drive().replace(**{"ports.underlap": -3e-6})
+    fig = analytic(drive=over).plot()
+    assert _band(fig) == pytest.approx([-3.0, 3.0])
+    assert any("overlap, all 4 edges shut" in t.get_text()
+               for t in fig.get_axes()[1].get_legend().get_texts())
+    assert _band(analytic(drive=Drive().replace(**{"ports.underlap": 0.0})).plot()) == []
+
+
+def test_plot_closed_loop_reference_and_error():
+    import hydrodrive as hd
+    from hydrodrive import commands as c
+
+    pos = c.position_control(0.125 + c.step(0.05, t0=0.1), kp=500.0)
+    r = hd.simulate(Drive(), pos, 0.3, output_dt=1e-3)
+    r.meta["scenario"] = "examples/position_control.toml"
+    r.meta["command"] = {"type": "position_control", "kp": 500.0, "ki": 0.0,
+                         "reference": {"type": "sum", "terms": [
+                             {"type": "constant", "level": 0.125},
+                             {"type": "step", "level": 0.05, "t0": 0.1}]}}
+    fig = r.plot()
+    assert fig._suptitle.get_text() == (
+        "position_control — generalised model (X: exact)\n"
+        "position control (kp 500 V/m) to 125 mm + step 50 mm at 0.1 s, supply 70 bar")
+    axes = fig.get_axes()
+    assert [ax.get_ylabel() for ax in axes][4:6] == ["position [mm]", "tracking error [mm]"]
+    np.testing.assert_allclose(_lines(axes[4])["reference [mm]"].get_ydata(), r.ref * 1e3)
+    err = _lines(axes[5])["position error, reference − measured [mm]"]
+    np.testing.assert_allclose(err.get_ydata(), r.error * 1e3)
+    assert "controller output" in _lines(axes[0]).popitem()[0]
+    assert "reference [mm]" not in _lines(axes[3])  # velocity is not the controlled quantity
+
+
+def test_plot_overlays_runs_on_one_figure(tmp_path):
+    a, b = analytic(), analytic("fundamental")
+    fig = a.plot(label="generalised", title="two models")
+    same = b.plot(tmp_path / "both.png", ax=fig, label="fundamental")
+    assert same is fig and fig._suptitle.get_text() == "two models"
+    assert len(fig.get_axes()) == 6  # no new panels
+    lines = _lines(fig.get_axes()[2])
+    g, f = lines["P1 piston side [bar], generalised"], lines["P1 piston side [bar], fundamental"]
+    assert g.get_color() == f.get_color() and g.get_linestyle() != f.get_linestyle()
+    np.testing.assert_allclose(f.get_ydata(), b.p1 / 1e5)
+    assert list(lines).count("supply Ps = 70 bar") == 1  # the same supply drawn once
+    assert (tmp_path / "both.png").stat().st_size > 1000
+    with pytest.raises(ParameterError, match="ax"):
+        a.plot(ax=object())
 
 
 def test_plot_bad_extension(tmp_path):

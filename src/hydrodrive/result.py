@@ -403,12 +403,17 @@ class Result:
         df.to_csv(tmp, index=False, lineterminator="\n")
 
     # ------------------------------------------------------------------- plot
-    def plot(self, path=None, *, show_x: bool = True):
-        """The standard four-panel figure, optionally saved (atomically).
+    def plot(self, path=None, *, show_x: bool = True, ax=None, title: str | None = None,
+             label: str | None = None):
+        """The run's figure, optionally saved (atomically); runs can be overlaid.
 
-        Panels, sharing the time axis [s]: spool displacement xs [µm] (with the X factor [-]
-        on a twin axis when `show_x` and the model has one, and the underlap ±u dashed);
-        pressures p1, p2, ple [bar]; piston velocity [mm/s]; piston position [mm].
+        Panels sharing the time axis [s]: valve command voltage [V]; spool displacement
+        [µm] with the band where all four edges are open (underlap) or shut (overlap), from
+        the per-edge laps, and the X factor [-] on a twin axis; chamber pressures P1, P2, the
+        load pressure PLE and the supply Ps [bar]; piston velocity [mm/s] and position [mm],
+        with the reference of a closed loop and the stroke ends when a stop was hit; for a
+        closed loop, the tracking error [mm or mm/s]. Legends in words with units; the title
+        names the case (:func:`hydrodrive.figure.case_title`: scenario, model, command, Ps).
 
         Parameters
         ----------
@@ -417,11 +422,32 @@ class Result:
             (``.png``, ``.svg``, ``.pdf``).
         show_x : bool, optional
             Draw the X factor on a twin axis of the spool panel (default True).
+        ax : matplotlib.figure.Figure, optional
+            A figure returned by an earlier ``plot``: this run is drawn over it, in the same
+            colours with the next line style, its legend entries tagged with `label` (a
+            closed loop's error is drawn only if that figure has the error panel).
+        title : str, optional
+            The figure title (default: the case).
+        label : str, optional
+            Tag of this run in the legends (default: none for the first run, then its
+            number).
 
         Returns
         -------
         matplotlib.figure.Figure
             Built without pyplot (no global state, no display needed).
+
+        Examples
+        --------
+        >>> import hydrodrive as hd
+        >>> drive = hd.presets.moog76_102()
+        >>> cmd = hd.commands.square(5.0, 1.0)
+        >>> a = hd.simulate(drive, cmd, 0.3, output_dt=1e-3)
+        >>> b = hd.simulate(drive, cmd, 0.3, model="fundamental", output_dt=1e-3)
+        >>> fig = a.plot(label="generalised", title="square wave: both models")
+        >>> fig = b.plot(ax=fig, label="fundamental")
+        >>> [ln.get_label() for ln in fig.axes[2].get_lines()][:2]
+        ['P1 piston side [bar], generalised', 'P2 rod side [bar], generalised']
         """
         if path is not None:
             ext = Path(path).suffix.lower().lstrip(".")
@@ -431,48 +457,9 @@ class Result:
                     "unknown figure type; allowed extensions: "
                     + ", ".join("." + f for f in _PLOT_FORMATS),
                 )
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
+        from hydrodrive.figure import plot_result
 
-        fig = Figure(figsize=(8.0, 9.0), layout="constrained")
-        FigureCanvasAgg(fig)
-        ax_s, ax_p, ax_v, ax_x = fig.subplots(4, 1, sharex=True)
-        t = self.t
-
-        ax_s.plot(t, self.xs * 1e6, color="C0", label="xs")
-        u = self.drive.ports.underlap
-        if u > 0:
-            for sign in (1, -1):
-                ax_s.axhline(sign * u * 1e6, color="0.5", lw=0.8, ls="--")
-        ax_s.set_ylabel("spool xs [µm]")
-        if show_x and np.any(np.isfinite(self.X)):
-            ax_X = ax_s.twinx()
-            ax_X.plot(t, self.X, color="C3", lw=1.0, label="X")
-            ax_X.set_ylabel("X factor [-]", color="C3")
-
-        ax_p.plot(t, self.p1 / 1e5, label="p1")
-        ax_p.plot(t, self.p2 / 1e5, label="p2")
-        ax_p.plot(t, self.ple / 1e5, label="ple")
-        ax_p.set_ylabel("pressure [bar]")
-        ax_p.legend(loc="best", fontsize="small")
-
-        ax_v.plot(t, self.v * 1e3, color="C2")
-        ax_v.set_ylabel("velocity [mm/s]")
-        ax_x.plot(t, self.x * 1e3, color="C4")
-        ax_x.set_ylabel("position [mm]")
-        ax_x.set_xlabel("time [s]")
-        for ax in (ax_s, ax_p, ax_v, ax_x):
-            ax.grid(True, lw=0.4, alpha=0.6)
-
-        s = self.stats
-        fig.suptitle(
-            f"{self.model} model — solver {s.solver}, {s.n_steps} steps, "
-            f"{s.wall_time * 1e3:.3g} ms"
-        )
-        if path is not None:
-            with atomic_path(path) as tmp:
-                fig.savefig(tmp, format=Path(path).suffix.lower().lstrip("."))
-        return fig
+        return plot_result(self, path, show_x=show_x, ax=ax, title=title, label=label)
 
     # --------------------------------------------------------------- summary
     def summary(self) -> dict[str, Any]:

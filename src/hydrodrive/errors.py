@@ -31,8 +31,9 @@ class SimulationError(RuntimeError):
 class ModelValidityWarning(UserWarning):
     """A run finished, but left the range in which its model is valid.
 
-    Raised (as a warning) by :func:`hydrodrive.simulate` when the generalised model's
-    algebraic chamber pressures (eqs 21-22) fall below the cavitation pressure, which a real
-    chamber cannot do; the message says when, by how much, and what to use instead. The
+    Raised (as a warning) by :func:`hydrodrive.simulate`, in either model, when a chamber
+    pressure left [p_cav, Ps] or the piston left [0, stroke] (an end-stop contact; a chamber
+    volume driven negative): the checks of :mod:`hydrodrive.validity` (docs/models.md,
+    "Validity limits"). The message says when, by how much, and what to use instead. The
     same text is kept in ``Result.meta["warnings"]`` and ``summary.json``.
     """

@@ -18,7 +18,7 @@ import hydrodrive as hd
 from hydrodrive import commands as c
 from hydrodrive import validity
 from hydrodrive.cli import main
-from hydrodrive.physics.load import ENDSTOP_FADE
+from hydrodrive.physics.load import ENDSTOP_FADE, endstop
 
 DRIVE = hd.presets.moog76_102()
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -180,3 +180,14 @@ def test_cli_run_prints_and_saves_the_warnings_and_contacts(tmp_path, capsys):
     assert contact["end"] == "rod" and contact["t_start"] == pytest.approx(0.77, abs=5e-3)
     assert contact["peak_force"] == pytest.approx(210e5 * DRIVE.cylinder.a1, rel=1e-3)
     assert summary["units"]["peak_force"] == "N"
+
+
+def test_stop_force_is_the_end_stop_kernel_vectorised():
+    rng = np.random.default_rng(7)
+    L = DRIVE.cylinder.stroke
+    x = np.concatenate([rng.uniform(-3e-4, 3e-4, 500), L + rng.uniform(-3e-4, 3e-4, 500)])
+    v = rng.uniform(-0.5, 0.5, x.size)
+    cyl = DRIVE.cylinder
+    ref = [abs(endstop(xi, vi, L, cyl.endstop_stiffness, cyl.endstop_damping))
+           for xi, vi in zip(x, v, strict=True)]
+    np.testing.assert_allclose(validity.stop_force(x, v, DRIVE), ref, rtol=1e-14, atol=0)

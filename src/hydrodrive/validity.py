@@ -38,9 +38,10 @@ import numpy as np
 
 from hydrodrive.params import Drive
 from hydrodrive.physics.fluid import P_SMOOTH
-from hydrodrive.physics.load import endstop
+from hydrodrive.physics.load import ENDSTOP_FADE
 
-__all__ = ["CAV_MARGIN", "MAX_CONTACTS", "SUPPLY_MARGIN", "Contact", "check", "contacts"]
+__all__ = ["CAV_MARGIN", "MAX_CONTACTS", "SUPPLY_MARGIN", "Contact", "check", "contacts",
+           "stop_force"]
 
 #: [Pa] tolerated dip below p_cav: 10 softplus widths of the cavitation floor (physics/fluid.py)
 CAV_MARGIN = 10 * P_SMOOTH
@@ -111,7 +112,7 @@ def contacts(t: np.ndarray, x: np.ndarray, v: np.ndarray, drive: Drive) -> list[
     [('rod', 1.0, 2.0, 20000)]
     """
     cyl = drive.cylinder
-    stroke, k, c = cyl.stroke, cyl.endstop_stiffness, cyl.endstop_damping
+    stroke = cyl.stroke
     side = np.where(x < 0.0, -1, np.where(x > stroke, 1, 0))
     out: list[Contact] = []
     if not np.any(side):
@@ -119,16 +120,37 @@ def contacts(t: np.ndarray, x: np.ndarray, v: np.ndarray, drive: Drive) -> list[
     # runs of equal non-zero side: starts where side changes to non-zero
     change = np.flatnonzero(np.diff(side)) + 1
     edges = np.concatenate([[0], change, [side.size]])
+    force = stop_force(x, v, drive)
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         s = int(side[a])
         if s == 0:
             continue
         pen = -x[a:b] if s < 0 else x[a:b] - stroke
-        force = max(abs(endstop(float(xi), float(vi), stroke, k, c))
-                    for xi, vi in zip(x[a:b], v[a:b], strict=True))
         out.append(Contact("cap" if s < 0 else "rod", float(t[a]), float(t[b - 1]),
-                           float(force), float(pen.max())))
+                           float(force[a:b].max()), float(pen.max())))
     return out
+
+
+def stop_force(x: np.ndarray, v: np.ndarray, drive: Drive) -> np.ndarray:
+    """Magnitude of the end-stop force [N] at each sample: the kernel
+    :func:`hydrodrive.physics.load.endstop` (penalty k·pen, damping c·v faded in over
+    ``ENDSTOP_FADE`` of penetration, push only), vectorised.
+
+    Parameters
+    ----------
+    x, v : numpy.ndarray
+        Piston position [m] and velocity [m/s].
+    drive : Drive
+        Stroke [m], ``endstop_stiffness`` [N/m] and ``endstop_damping`` [N·s/m].
+    """
+    cyl = drive.cylinder
+    x = np.asarray(x, dtype=np.float64)
+    v = np.asarray(v, dtype=np.float64)
+    sign = np.where(x < 0.0, -1.0, 1.0)  # the damping opposes motion into the stop
+    pen = np.where(x < 0.0, -x, np.maximum(x - cyl.stroke, 0.0))
+    fade = np.minimum(pen * (1.0 / ENDSTOP_FADE), 1.0)
+    f = cyl.endstop_stiffness * pen + sign * cyl.endstop_damping * v * fade
+    return np.where(pen > 0.0, np.maximum(f, 0.0), 0.0)
 
 
 def check(model: str, t: np.ndarray, cols: dict[str, np.ndarray],

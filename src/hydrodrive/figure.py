@@ -156,7 +156,7 @@ def _panels(result: Any, ax: Any, show_x: bool):
         from matplotlib.figure import Figure
 
         names = PANELS if closed else PANELS[:-1]
-        fig = Figure(figsize=(8.5, 1.7 * len(names) + 1.2), layout="constrained")
+        fig = Figure(figsize=(10.0, 1.7 * len(names) + 1.2), layout="constrained")
         FigureCanvasAgg(fig)
         axes = fig.subplots(len(names), 1, sharex=True)
         panels = dict(zip(names, axes, strict=True))
@@ -256,7 +256,10 @@ def plot_result(result: Any, path: Any = None, *, show_x: bool = True, ax: Any =
             h2, l2 = state["twin"].get_legend_handles_labels()
             handles, labels = handles + h2, labels + l2
         if handles:
-            a.legend(handles, labels, loc="best", fontsize="x-small", framealpha=0.8)
+            # outside, right of the panel (past the twin X axis): never over the data
+            right = 1.1 if a is panels["spool"] and state["twin"] is not None else 1.01
+            a.legend(handles, labels, loc="upper left", bbox_to_anchor=(right, 1.0),
+                     fontsize="x-small", frameon=False)
     if title is not None or first:
         fig.suptitle(title if title is not None else case_title(result), fontsize="medium")
     if path is not None:

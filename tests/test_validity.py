@@ -149,6 +149,7 @@ def test_sawtooth_60s_drifts_onto_the_stop_and_hits_it_every_cycle():
     r, _ = _run(DRIVE, c.sawtooth(7.67, 0.5), 60.0, output_dt=1e-3)
     contacts = r.meta["contacts"]
     assert r.summary()["contacts"] == contacts
+    assert r.summary()["n_contacts"] == r.meta["n_contacts"] == len(contacts)
     assert {ct["end"] for ct in contacts} == {"rod"}
     assert 11.5 < contacts[0]["t_start"] < 12.5
     assert r.x[r.t < contacts[0]["t_start"]].max() <= DRIVE.cylinder.stroke

@@ -476,7 +476,8 @@ class Result:
             (:class:`~hydrodrive.errors.ModelValidityWarning`: pressures outside
             [p_cav, Ps], end stops hit; :mod:`hydrodrive.validity`), else empty;
             ``contacts``: the end-stop contacts, each ``end`` ("cap" or "rod"), ``t_start``,
-            ``t_end`` [s], ``peak_force`` [N], ``max_penetration`` [m]; ``units``: unit
+            ``t_end`` [s], ``peak_force`` [N], ``max_penetration`` [m] (the first 1000);
+            ``n_contacts``: how many there were; ``units``: unit
             of every entry above. Non-finite numbers (a failed run) are given as None so
             that the dict stays strict JSON.
         """
@@ -517,5 +518,6 @@ class Result:
             "stats": self.stats.to_dict(),
             "warnings": [str(w) for w in self.meta.get("warnings", [])],
             "contacts": [dict(c) for c in self.meta.get("contacts", [])],
+            "n_contacts": int(self.meta.get("n_contacts", len(self.meta.get("contacts", [])))),
             "units": units,
         }

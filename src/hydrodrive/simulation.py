@@ -158,7 +158,8 @@ def simulate(
                   meta={"x_factor": x_factor, "x_rate": x_rate, "t_end": t_end,
                         "output_dt": output_dt, "solver": solver, "control": control,
                         "stiff_switches": int(counts[5]), "warnings": notes,
-                        "contacts": [c.to_dict() for c in contacts[:validity.MAX_CONTACTS]]})
+                        "contacts": [c.to_dict() for c in contacts[:validity.MAX_CONTACTS]],
+                        "n_contacts": len(contacts)})
 
 
 def _warm(system: System, y0: np.ndarray) -> None:

@@ -43,19 +43,19 @@ def _jump_ratio(gamma: float) -> float:
 def test_generalised_p1_above_supply_when_the_spool_reverses_on_the_end_stop():
     # issue reproducer: square.toml at 210 bar; the piston sits on the rod-end stop from
     # 0.77 s, PLE = 2γ/(1+γ)·Ps; the spool reverses at 1 s and eq 21 with X = γ² gives
-    # P1 = γ²(1+γ)/(1+γ³)·Ps = 1.3332·Ps = 279.97 bar (279.6 with the radial clearance)
+    # P1 = γ²(1+γ)/(1+γ³)·Ps = 1.3332·Ps = 279.97 bar (279.6 in 1-ms samples)
     drive = DRIVE.replace(**{"supply.ps": 210e5})
     r, notes = _run(drive, c.square(5.0, 0.5), 2.0, output_dt=1e-3)
     assert r.p1.max() == pytest.approx(_jump_ratio(drive.gamma) * 210e5, rel=2e-3)
     assert r.p1.max() / 1e5 == pytest.approx(279.6, abs=0.05)
-    above = [n for n in notes if "above the supply pressure" in n]
+    above = [n for n in notes if "above the supply" in n]
     assert len(above) == 1
     assert above[0].startswith("generalised model: P1 = 279.6 bar (gauge) at t = 1.004 s")
     assert "supply.ps = 210 bar" in above[0] and "model='fundamental'" in above[0]
     # the fundamental model holds P1 at Ps on the stop and after the reversal: no
     # pressure warning, only the contact
     f, fnotes = _run(drive, c.square(5.0, 0.5), 2.0, model="fundamental", output_dt=1e-3)
-    assert f.p1.max() <= 210e5 + validity.SUPPLY_MARGIN
+    assert f.p1.max() <= 210e5 + validity.supply_margin(210e5)
     assert f.p1.max() == pytest.approx(210e5, rel=1e-6)
     assert len(fnotes) == 1 and fnotes[0].startswith("end stop hit: 1 contact with the rod end")
 
@@ -75,16 +75,16 @@ def test_fundamental_pressure_outside_p_cav_ps_is_reported():
     ps, p_cav = DRIVE.supply.ps, DRIVE.fluid.p_cav
     cols = {"x": np.full(5, 0.1), "v": np.zeros(5),
             "p1": np.array([10e5, 10e5, p_cav - 2e3, 10e5, 10e5]),
-            "p2": np.array([10e5, 10e5, 10e5, ps + 2e3, ps + 5e3])}
+            "p2": np.array([10e5, 10e5, 10e5, ps + 8e3, ps + 12e3])}
     notes, found = validity.check("fundamental", t, cols, DRIVE)
     assert found == [] and len(notes) == 2
     assert notes[0].startswith("fundamental model: P1 = -0.97 bar") and "t = 0.5 s" in notes[0]
     assert "cavitation" in notes[0] and "rtol" in notes[0]
-    assert notes[1].startswith("fundamental model: P2 = 70.02 bar (gauge) at t = 0.75 s")
-    assert "highest 70.05 bar at t = 1 s" in notes[1]
+    assert notes[1].startswith("fundamental model: P2 = 70.08 bar (gauge) at t = 0.75 s")
+    assert "highest 70.12 bar at t = 1 s" in notes[1] and "0.1 % above" in notes[1]
     # within the margins (rounding of a chamber filled to Ps or emptied to p_cav): silent
     cols["p1"] = np.full(5, p_cav - 0.5 * validity.CAV_MARGIN)
-    cols["p2"] = np.full(5, ps + 0.5 * validity.SUPPLY_MARGIN)
+    cols["p2"] = np.full(5, ps + 0.5 * validity.supply_margin(ps))
     assert validity.check("fundamental", t, cols, DRIVE) == ([], [])
 
 
@@ -118,7 +118,8 @@ def test_contacts_of_a_sampled_trajectory():
     k, cst, L = (DRIVE.cylinder.endstop_stiffness, DRIVE.cylinder.endstop_damping,
                  DRIVE.cylinder.stroke)
     t = np.arange(10) * 0.1
-    x = np.array([0.1, -1e-4, -3e-4, 0.0, 0.1, L, L + 5e-5, L + 2e-4, 0.2, L + 1e-6])
+    # -5e-10 m at 0.3 s: rounding on the stop, below CONTACT_MIN = 1 nm, not a contact
+    x = np.array([0.1, -1e-4, -3e-4, -5e-10, 0.1, L, L + 5e-5, L + 2e-4, 0.2, L + 1e-6])
     v = np.array([0, -0.1, 0.0, 0, 0, 0, 0.2, 0.0, 0, 0.0])
     found = validity.contacts(t, x, v, DRIVE)
     assert [(f.end, f.t_start, f.t_end) for f in found] == [

@@ -15,12 +15,16 @@ The limits (SI, gauge pressures):
   integration stepped over the floor (too loose a tolerance). The generalised model's P1, P2
   are algebraic (paper eqs 21-22) and cannot cavitate: an overrunning load puts them below it;
 - a chamber pressure above the supply pressure ``supply.ps`` by more than
-  :data:`SUPPLY_MARGIN` (1 kPa). In the generalised model this is eqs 21-22 splitting a load
+  :func:`supply_margin` (0.1 % of Ps, at least 1 kPa: the rebound of a piston that hits a
+  stop at full speed briefly lifts a chamber 2-3 kPa above Ps, which is not what
+  this check is for). In the generalised model it is eqs 21-22 splitting a load
   pressure PLE built up against an end stop (or a large load) with the X of a spool that has
   reversed (up to P1 = γ²(1+γ)/(1+γ³)·Ps, 1.333·Ps on the preset); in the fundamental model a
   real pressure peak (inertia or an external force compressing a chamber) that a real rig's
   relief valve, not modelled, would cap;
-- the piston outside [0, stroke]: an end-stop contact. The stops are penalty springs
+- the piston outside [0, stroke] by more than :data:`CONTACT_MIN` (1 nm, against rounding
+  of a run that starts on a stop; the preset's 1e8 N/m stop pushes 0.1 N there): an end-stop
+  contact. The stops are penalty springs
   (``cylinder.endstop_stiffness``, ``endstop_damping``, ``physics/load.py``), so what happens
   during a contact depends on that assumed stiffness; a penetration deeper than a chamber's
   dead volume allows would make that chamber's volume negative (``models/rhs.py`` holds it at
@@ -40,13 +44,13 @@ from hydrodrive.params import Drive
 from hydrodrive.physics.fluid import P_SMOOTH
 from hydrodrive.physics.load import ENDSTOP_FADE
 
-__all__ = ["CAV_MARGIN", "MAX_CONTACTS", "SUPPLY_MARGIN", "Contact", "check", "contacts",
-           "stop_force"]
+__all__ = ["CAV_MARGIN", "CONTACT_MIN", "MAX_CONTACTS", "Contact", "check", "contacts",
+           "stop_force", "supply_margin"]
 
 #: [Pa] tolerated dip below p_cav: 10 softplus widths of the cavitation floor (physics/fluid.py)
 CAV_MARGIN = 10 * P_SMOOTH
-#: [Pa] tolerated rise above the supply pressure (rounding of a chamber filled to Ps)
-SUPPLY_MARGIN = 10 * P_SMOOTH
+#: [m] penetration beyond a stroke end that counts as a contact
+CONTACT_MIN = 1e-9
 #: contacts kept in Result.meta["contacts"] (the warning counts all of them)
 MAX_CONTACTS = 1000
 
@@ -82,6 +86,12 @@ class Contact:
         return asdict(self)
 
 
+def supply_margin(ps: float) -> float:
+    """Tolerated rise above the supply pressure [Pa]: 0.1 % of ``ps`` [Pa], at least
+    :data:`CAV_MARGIN` (1 kPa)."""
+    return max(1e-3 * ps, CAV_MARGIN)
+
+
 def contacts(t: np.ndarray, x: np.ndarray, v: np.ndarray, drive: Drive) -> list[Contact]:
     """End-stop contacts of a sampled trajectory, in time order.
 
@@ -99,7 +109,8 @@ def contacts(t: np.ndarray, x: np.ndarray, v: np.ndarray, drive: Drive) -> list[
     Returns
     -------
     list of Contact
-        One per run of consecutive samples with x < 0 (cap end) or x > stroke (rod end).
+        One per run of consecutive samples with x < 0 (cap end) or x > stroke (rod end) by
+        more than :data:`CONTACT_MIN`.
 
     Examples
     --------
@@ -113,7 +124,7 @@ def contacts(t: np.ndarray, x: np.ndarray, v: np.ndarray, drive: Drive) -> list[
     """
     cyl = drive.cylinder
     stroke = cyl.stroke
-    side = np.where(x < 0.0, -1, np.where(x > stroke, 1, 0))
+    side = np.where(x < -CONTACT_MIN, -1, np.where(x > stroke + CONTACT_MIN, 1, 0))
     out: list[Contact] = []
     if not np.any(side):
         return out
@@ -205,13 +216,13 @@ def _pressure_notes(model: str, name: str, t: np.ndarray, p: np.ndarray,
             notes.append(head + "the integration stepped over the cavitation floor "
                          "(physics/fluid.py), so pressures and motion after it are not "
                          "accurate; tighten the tolerance (rtol, simulation.rtol)")
-    above = np.flatnonzero(p > ps + SUPPLY_MARGIN)
+    above = np.flatnonzero(p > ps + supply_margin(ps))
     if above.size:
         i = int(above[0])
         j = int(np.argmax(p))
         head = (f"{model} model: {label} = {_bar(p[i])} (gauge) at t = {t[i]:.6g} s, highest "
-                f"{_bar(p[j])} at t = {t[j]:.6g} s, is above the supply pressure supply.ps = "
-                f"{_bar(ps)}; ")
+                f"{_bar(p[j])} at t = {t[j]:.6g} s, is more than 0.1 % above the supply "
+                f"pressure supply.ps = {_bar(ps)}; ")
         if i == 0:
             notes.append(head + "the initial state that balances the external force "
                          "(load.force) already needs it: this supply cannot hold the load, "

@@ -142,7 +142,7 @@ def test_to_xarray_attributes():
     assert ds["time"].attrs["units"] == "s"
     for name in SERIES:
         assert ds[name].dims == ("time",)
-        assert ds[name].attrs["units"] == VARIABLES[name][0]
+        assert ds[name].attrs["units"] == r.units[name]
         assert ds[name].attrs["long_name"] == VARIABLES[name][1]
     assert ds.attrs["model"] == "generalised"
     assert ds.attrs["hydrodrive_version"] == hydrodrive.__version__
@@ -164,11 +164,12 @@ def test_parquet_round_trip_with_units(tmp_path, model):
         for var in VARIABLES:
             np.testing.assert_array_equal(df[var].to_numpy(), getattr(r, var))
         schema = pq.read_schema(path)
-        for var, (unit, long) in VARIABLES.items():
+        for var, (_, long) in VARIABLES.items():
+            unit = r.units[var]
             assert schema.field(var).metadata[b"unit"].decode() == unit
             assert schema.field(var).metadata[b"long_name"].decode() == long
         meta = json.loads(schema.metadata[b"hydrodrive"])
-        assert meta["units"] == {k: u for k, (u, _) in VARIABLES.items()}
+        assert meta["units"] == r.units
         assert meta["model"] == model
         assert Drive.from_dict(json.loads(meta["parameters"])) == r.drive
     assert _leftovers(tmp_path) == []
@@ -178,12 +179,13 @@ def test_csv_round_trip_units_in_column_names(tmp_path):
     r = analytic("fundamental")
     path = r.save(tmp_path / "run.csv")
     df = pd.read_csv(path)
-    expected = [f"{n}[{u}]" for n, (u, _) in VARIABLES.items()]
+    expected = [f"{n}[{u}]" for n, u in r.units.items()]
     assert list(df.columns) == expected
     assert "p1[Pa]" in df.columns and "q2[m^3/s]" in df.columns and "X[-]" in df.columns
-    for name, (unit, _) in VARIABLES.items():
+    for name, unit in r.units.items():
         np.testing.assert_array_equal(df[f"{name}[{unit}]"].to_numpy(), getattr(r, name))
     assert df["X[-]"].isna().all()  # the fundamental model has no X factor
+    assert df["ref[-]"].isna().all() and df["error[-]"].isna().all()  # open loop
     assert _leftovers(tmp_path) == []
 
 
@@ -195,7 +197,7 @@ def test_netcdf_round_trip(tmp_path):
     np.testing.assert_array_equal(ds["time"].to_numpy(), r.t)
     for name in SERIES:
         np.testing.assert_array_equal(ds[name].to_numpy(), getattr(r, name))
-        assert ds[name].attrs["units"] == VARIABLES[name][0]
+        assert ds[name].attrs["units"] == r.units[name]
     assert ds["time"].attrs["units"] == "s"
     assert ds.attrs["model"] == "generalised"
     assert Drive.from_dict(json.loads(ds.attrs["parameters"])) == r.drive
@@ -206,7 +208,7 @@ def test_netcdf_round_trip(tmp_path):
 def test_explicit_format_overrides_extension(tmp_path):
     r = analytic(n=5)
     path = r.save(tmp_path / "run.dat", format="csv")
-    assert pd.read_csv(path).shape == (5, 13)
+    assert pd.read_csv(path).shape == (5, 15)
     with pytest.raises(ParameterError, match="format"):
         r.save(tmp_path / "run.csv", format="excel")
 
@@ -294,28 +296,104 @@ def test_plot_writes_a_non_empty_file(tmp_path, ext, magic):
     assert len(data) > 1000
     assert magic in data[:400]
     assert _leftovers(tmp_path) == []
-    assert "generalised" in fig._suptitle.get_text() and "rk45" in fig._suptitle.get_text()
+    # the title names the case, not the solver statistics
+    assert fig._suptitle.get_text() == "generalised model\nsine 1.5 Hz, supply 70 bar"
+
+
+def _lines(ax) -> dict[str, object]:
+    return {ln.get_label(): ln for ln in ax.get_lines()}
 
 
 def test_plot_panels():
     r = analytic()
     fig = r.plot()
     axes = fig.get_axes()
-    assert len(axes) == 5  # four panels + the X-factor twin axis
+    assert len(axes) == 6  # five panels + the X-factor twin axis
     labels = [ax.get_ylabel() for ax in axes]
-    assert labels[:4] == ["spool xs [µm]", "pressure [bar]", "velocity [mm/s]",
-                          "position [mm]"]
-    assert labels[4] == "X factor [-]"
-    # panels share the time axis
-    ax_s, ax_p, ax_v, ax_x = axes[:4]
-    assert ax_s.get_shared_x_axes().joined(ax_s, ax_x)
-    # values are drawn in the plot units
-    np.testing.assert_allclose(ax_p.get_lines()[0].get_ydata(), r.p1 / 1e5)
-    np.testing.assert_allclose(ax_v.get_lines()[0].get_ydata(), r.v * 1e3)
-    np.testing.assert_allclose(ax_x.get_lines()[0].get_ydata(), r.x * 1e3)
-    np.testing.assert_allclose(ax_s.get_lines()[0].get_ydata(), r.xs * 1e6)
-    assert len(r.plot(show_x=False).get_axes()) == 4
-    assert len(analytic("fundamental").plot().get_axes()) == 4  # no X factor to show
+    assert labels == ["command [V]", "spool xs [µm]", "pressure [bar]", "velocity [mm/s]",
+                      "position [mm]", "X factor [-]"]
+    ax_u, ax_s, ax_p, ax_v, ax_x, ax_X = axes
+    assert ax_s.get_shared_x_axes().joined(ax_u, ax_x)
+    # values are drawn in the plot units, legend entries in words with units
+    lines = _lines(ax_p)
+    np.testing.assert_allclose(lines["P1 piston side [bar]"].get_ydata(), r.p1 / 1e5)
+    np.testing.assert_allclose(lines["P2 rod side [bar]"].get_ydata(), r.p2 / 1e5)
+    np.testing.assert_allclose(lines["PLE load pressure [bar]"].get_ydata(), r.ple / 1e5)
+    np.testing.assert_allclose(lines["supply Ps = 70 bar"].get_ydata(), [70.0, 70.0])
+    np.testing.assert_allclose(_lines(ax_u)["valve command u [V], open loop"].get_ydata(), r.u)
+    np.testing.assert_allclose(_lines(ax_v)["piston velocity [mm/s]"].get_ydata(), r.v * 1e3)
+    np.testing.assert_allclose(_lines(ax_x)["piston position [mm]"].get_ydata(), r.x * 1e3)
+    np.testing.assert_allclose(_lines(ax_s)["spool position xs [µm] (left)"].get_ydata(),
+                               r.xs * 1e6)
+    np.testing.assert_allclose(_lines(ax_X)["X factor [-] (right)"].get_ydata(), r.X)
+    legend = [t.get_text() for t in ax_s.get_legend().get_texts()]
+    assert legend == ["spool position xs [µm] (left)",
+                      "underlap, all 4 edges open (±4.5 µm)", "X factor [-] (right)"]
+    assert all(ax.get_legend() is not None for ax in axes[:5])
+    assert len(r.plot(show_x=False).get_axes()) == 5
+    assert len(analytic("fundamental").plot().get_axes()) == 5  # no X factor to show
+
+
+def _band(fig) -> list[float]:
+    """The dashed lap-band edges of the spool panel [µm]."""
+    ax_s = fig.get_axes()[1]
+    return sorted(ln.get_ydata()[0] for ln in ax_s.get_lines() if ln.get_linestyle() == "--")
+
+
+def test_plot_underlap_band_follows_the_per_edge_laps():
+    # issue: the band was drawn at ±ports.underlap even when ports.laps overrides it
+    drive = Drive().replace(**{"ports.laps": (2e-6, 3e-6, 8e-6, 6e-6)})
+    fig = analytic(drive=drive).plot()
+    # P->A and B->T open above -min(2, 3) µm, A->T and P->B below min(8, 6) µm
+    assert _band(fig) == pytest.approx([-2.0, 6.0])
+    legend = [t.get_text() for t in fig.get_axes()[1].get_legend().get_texts()]
+    assert "underlap, all 4 edges open (-2 to 6 µm)" in legend
+    over = Drive().replace(**{"ports.underlap": -3e-6})
+    fig = analytic(drive=over).plot()
+    assert _band(fig) == pytest.approx([-3.0, 3.0])
+    assert any("overlap, all 4 edges shut" in t.get_text()
+               for t in fig.get_axes()[1].get_legend().get_texts())
+    assert _band(analytic(drive=Drive().replace(**{"ports.underlap": 0.0})).plot()) == []
+
+
+def test_plot_closed_loop_reference_and_error():
+    import hydrodrive as hd
+    from hydrodrive import commands as c
+
+    pos = c.position_control(0.125 + c.step(0.05, t0=0.1), kp=500.0)
+    r = hd.simulate(Drive(), pos, 0.3, output_dt=1e-3)
+    r.meta["scenario"] = "examples/position_control.toml"
+    r.meta["command"] = {"type": "position_control", "kp": 500.0, "ki": 0.0,
+                         "reference": {"type": "sum", "terms": [
+                             {"type": "constant", "level": 0.125},
+                             {"type": "step", "level": 0.05, "t0": 0.1}]}}
+    fig = r.plot()
+    assert fig._suptitle.get_text() == (
+        "position_control — generalised model (X: exact)\n"
+        "position control (kp 500 V/m) to 125 mm + step 50 mm at 0.1 s, supply 70 bar")
+    axes = fig.get_axes()
+    assert [ax.get_ylabel() for ax in axes][4:6] == ["position [mm]", "tracking error [mm]"]
+    np.testing.assert_allclose(_lines(axes[4])["reference [mm]"].get_ydata(), r.ref * 1e3)
+    err = _lines(axes[5])["position error, reference − measured [mm]"]
+    np.testing.assert_allclose(err.get_ydata(), r.error * 1e3)
+    assert "controller output" in _lines(axes[0]).popitem()[0]
+    assert "reference [mm]" not in _lines(axes[3])  # velocity is not the controlled quantity
+
+
+def test_plot_overlays_runs_on_one_figure(tmp_path):
+    a, b = analytic(), analytic("fundamental")
+    fig = a.plot(label="generalised", title="two models")
+    same = b.plot(tmp_path / "both.png", ax=fig, label="fundamental")
+    assert same is fig and fig._suptitle.get_text() == "two models"
+    assert len(fig.get_axes()) == 6  # no new panels
+    lines = _lines(fig.get_axes()[2])
+    g, f = lines["P1 piston side [bar], generalised"], lines["P1 piston side [bar], fundamental"]
+    assert g.get_color() == f.get_color() and g.get_linestyle() != f.get_linestyle()
+    np.testing.assert_allclose(f.get_ydata(), b.p1 / 1e5)
+    assert list(lines).count("supply Ps = 70 bar") == 1  # the same supply drawn once
+    assert (tmp_path / "both.png").stat().st_size > 1000
+    with pytest.raises(ParameterError, match="ax"):
+        a.plot(ax=object())
 
 
 def test_plot_bad_extension(tmp_path):
@@ -351,3 +429,39 @@ def test_summary_of_a_failed_run_stays_strict_json():
     json.dumps(s, allow_nan=False)
     assert s["final"]["v"] is None
     assert s["peaks"]["max_abs_v"] is not None
+
+
+# ----------------------------------------------------- reference and tracking error
+def test_closed_loop_result_stores_reference_and_tracking_error(tmp_path):
+    import hydrodrive as hd
+    from hydrodrive import commands as c
+
+    drive = hd.presets.moog76_102()
+    pos = c.position_control(0.125 + c.step(0.05, t0=0.2), kp=500.0)
+    r = hd.simulate(drive, pos, 0.5, output_dt=1e-3)
+    assert r.meta["control"] == "position" and r.units["ref"] == r.units["error"] == "m"
+    before, after = r.t < 0.2, r.t > 0.2
+    np.testing.assert_array_equal(r.ref[before], 0.125)
+    np.testing.assert_array_equal(r.ref[after], 0.175)
+    np.testing.assert_allclose(r.error, r.ref - r.x, rtol=0, atol=1e-15)
+    assert r.error[np.searchsorted(r.t, 0.2001)] == pytest.approx(0.05, abs=1e-3)
+    # the sample at the step time belongs to the piece before it (t_ref of its segment)
+    assert r.ref[np.flatnonzero(r.t == 0.2)[0]] == 0.125
+    df = pd.read_csv(r.save(tmp_path / "p.csv"))
+    np.testing.assert_array_equal(df["ref[m]"].to_numpy(), r.ref)
+    vel = c.velocity_control(0.09, kp=5.0, ki=2000.0, u_min=-5.0)
+    rv = hd.simulate(drive, vel, 0.3, output_dt=1e-3)
+    assert rv.meta["control"] == "velocity" and rv.units["error"] == "m/s"
+    np.testing.assert_array_equal(rv.ref, 0.09)
+    np.testing.assert_allclose(rv.error, 0.09 - rv.v, rtol=0, atol=1e-15)
+    # open loop: NaN, unit "-"
+    ro = hd.simulate(drive, c.step(2.0), 0.05, output_dt=1e-3)
+    assert ro.meta["control"] == "open loop" and np.isnan(ro.ref).all()
+    assert np.isnan(ro.error).all() and ro.units["ref"] == "-"
+
+
+def test_result_control_must_be_known():
+    r = analytic(n=3)
+    with pytest.raises(ParameterError, match="result.meta.control"):
+        Result(**{n: getattr(r, n) for n in VARIABLES}, stats=r.stats, model=r.model,
+               drive=r.drive, meta={"control": "torque"})

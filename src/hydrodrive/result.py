@@ -30,6 +30,10 @@ __all__ = ["MODELS", "VARIABLES", "Result", "SolverStats"]
 #: Model names a Result can carry.
 MODELS = ("generalised", "fundamental")
 
+_LOOP_UNIT = "m or m/s"  # of ref and error: m (position control), m/s (velocity control)
+#: unit of ref and error by Result.meta["control"]
+LOOP_UNITS = {"position": "m", "velocity": "m/s", "open loop": "-"}
+
 #: Result variable → (SI unit, long name). ``t`` is the time axis; the others are sampled at t.
 VARIABLES: dict[str, tuple[str, str]] = {
     "t": ("s", "time"),
@@ -45,6 +49,8 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "ple": ("Pa", "effective load pressure (P1*A1 - P2*A2)/AE"),
     "q1": ("m^3/s", "flow into the piston-side chamber"),
     "q2": ("m^3/s", "flow out of the rod-side chamber"),
+    "ref": (_LOOP_UNIT, "closed-loop reference: position [m] or velocity [m/s]; NaN open loop"),
+    "error": (_LOOP_UNIT, "tracking error: reference - measured; NaN open loop"),
 }
 
 _SERIES = [name for name in VARIABLES if name != "t"]
@@ -165,7 +171,14 @@ class Result:
         The parameters that were simulated.
     meta : dict
         Free-form metadata (command description, settings ...); JSON-serialisable values are
-        kept as they are in files, others as their repr.
+        kept as they are in files, others as their repr. ``meta["control"]`` (``"position"``,
+        ``"velocity"`` or ``"open loop"``, the default) sets the unit of `ref` and `error`.
+    ref : numpy.ndarray, optional
+        Closed-loop reference: position [m] or velocity [m/s]; all NaN in open loop (the
+        default).
+    error : numpy.ndarray, optional
+        Tracking error, reference − measured position [m] or velocity [m/s] (the controller's
+        e); all NaN in open loop (the default).
 
     Notes
     -----
@@ -190,11 +203,16 @@ class Result:
     model: str
     drive: Drive
     meta: dict[str, Any] = field(default_factory=dict)
+    ref: np.ndarray | None = None
+    error: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = None
         for name in VARIABLES:
-            arr = np.asarray(getattr(self, name), dtype=np.float64)
+            value = getattr(self, name)
+            if value is None and name in ("ref", "error"):
+                value = np.full(np.shape(self.t), np.nan)
+            arr = np.asarray(value, dtype=np.float64)
             if arr.ndim != 1:
                 raise ParameterError(f"result.{name}", arr.shape, "must be a 1-D array")
             if n is None:
@@ -215,6 +233,18 @@ class Result:
         if not isinstance(self.drive, Drive):
             raise ParameterError("result.drive", self.drive, "must be a hydrodrive Drive")
         self.meta = dict(self.meta)
+        control = self.meta.get("control", "open loop")
+        if control not in LOOP_UNITS:
+            raise ParameterError("result.meta.control", control,
+                                 "must be one of " + ", ".join(LOOP_UNITS))
+
+    @property
+    def units(self) -> dict[str, str]:
+        """SI unit of every variable (``t`` and the series); `ref` and `error` in the unit
+        of the controlled quantity (``"-"`` in open loop, where they are NaN)."""
+        units = {name: unit for name, (unit, _) in VARIABLES.items()}
+        units["ref"] = units["error"] = LOOP_UNITS[self.meta.get("control", "open loop")]
+        return units
 
     # ------------------------------------------------------------------ basics
     def __len__(self) -> int:
@@ -248,7 +278,8 @@ class Result:
         Returns
         -------
         pandas.DataFrame
-            One column per variable (``u, xs, av1, av2, X, x, v, p1, p2, ple, q1, q2``), SI;
+            One column per variable (``u, xs, av1, av2, X, x, v, p1, p2, ple, q1, q2, ref,
+            error``), SI;
             ``df.attrs["units"]`` maps every column and ``"t"`` to its unit,
             ``df.attrs["long_names"]`` to a description, ``df.attrs["model"]`` is the model.
         """
@@ -258,7 +289,7 @@ class Result:
             {name: getattr(self, name) for name in _SERIES},
             index=pd.Index(self.t, name="t"),
         )
-        df.attrs["units"] = {name: unit for name, (unit, _) in VARIABLES.items()}
+        df.attrs["units"] = self.units
         df.attrs["long_names"] = {name: long for name, (_, long) in VARIABLES.items()}
         df.attrs["model"] = self.model
         return df
@@ -278,7 +309,7 @@ class Result:
         import xarray as xr
 
         data_vars = {
-            name: ("time", getattr(self, name), {"units": VARIABLES[name][0],
+            name: ("time", getattr(self, name), {"units": self.units[name],
                                                  "long_name": VARIABLES[name][1]})
             for name in _SERIES
         }
@@ -355,10 +386,11 @@ class Result:
         fields = [
             pa.field(name, pa.float64(), nullable=False,
                      metadata={"unit": unit, "long_name": long})
-            for name, (unit, long) in VARIABLES.items()
+            for name, unit, (_, long) in zip(VARIABLES, self.units.values(),
+                                             VARIABLES.values(), strict=True)
         ]
         meta = dict(self._attrs())
-        meta["units"] = {name: unit for name, (unit, _) in VARIABLES.items()}
+        meta["units"] = self.units
         meta["long_names"] = {name: long for name, (_, long) in VARIABLES.items()}
         schema = pa.schema(fields, metadata={"hydrodrive": _jsonable(meta)})
         table = pa.Table.from_arrays([pa.array(getattr(self, n)) for n in VARIABLES],
@@ -367,16 +399,21 @@ class Result:
 
     def _write_csv(self, tmp: Path) -> None:
         df = self.to_pandas().reset_index()
-        df.columns = [f"{name}[{VARIABLES[name][0]}]" for name in df.columns]
+        df.columns = [f"{name}[{self.units[name]}]" for name in df.columns]
         df.to_csv(tmp, index=False, lineterminator="\n")
 
     # ------------------------------------------------------------------- plot
-    def plot(self, path=None, *, show_x: bool = True):
-        """The standard four-panel figure, optionally saved (atomically).
+    def plot(self, path=None, *, show_x: bool = True, ax=None, title: str | None = None,
+             label: str | None = None):
+        """The run's figure, optionally saved (atomically); runs can be overlaid.
 
-        Panels, sharing the time axis [s]: spool displacement xs [µm] (with the X factor [-]
-        on a twin axis when `show_x` and the model has one, and the underlap ±u dashed);
-        pressures p1, p2, ple [bar]; piston velocity [mm/s]; piston position [mm].
+        Panels sharing the time axis [s]: valve command voltage [V]; spool displacement
+        [µm] with the band where all four edges are open (underlap) or shut (overlap), from
+        the per-edge laps, and the X factor [-] on a twin axis; chamber pressures P1, P2, the
+        load pressure PLE and the supply Ps [bar]; piston velocity [mm/s] and position [mm],
+        with the reference of a closed loop and the stroke ends when a stop was hit; for a
+        closed loop, the tracking error [mm or mm/s]. Legends in words with units; the title
+        names the case (:func:`hydrodrive.figure.case_title`: scenario, model, command, Ps).
 
         Parameters
         ----------
@@ -385,11 +422,32 @@ class Result:
             (``.png``, ``.svg``, ``.pdf``).
         show_x : bool, optional
             Draw the X factor on a twin axis of the spool panel (default True).
+        ax : matplotlib.figure.Figure, optional
+            A figure returned by an earlier ``plot``: this run is drawn over it, in the same
+            colours with the next line style, its legend entries tagged with `label` (a
+            closed loop's error is drawn only if that figure has the error panel).
+        title : str, optional
+            The figure title (default: the case).
+        label : str, optional
+            Tag of this run in the legends (default: none for the first run, then its
+            number).
 
         Returns
         -------
         matplotlib.figure.Figure
             Built without pyplot (no global state, no display needed).
+
+        Examples
+        --------
+        >>> import hydrodrive as hd
+        >>> drive = hd.presets.moog76_102()
+        >>> cmd = hd.commands.square(5.0, 1.0)
+        >>> a = hd.simulate(drive, cmd, 0.3, output_dt=1e-3)
+        >>> b = hd.simulate(drive, cmd, 0.3, model="fundamental", output_dt=1e-3)
+        >>> fig = a.plot(label="generalised", title="square wave: both models")
+        >>> fig = b.plot(ax=fig, label="fundamental")
+        >>> [ln.get_label() for ln in fig.axes[2].get_lines()][:2]
+        ['P1 piston side [bar], generalised', 'P2 rod side [bar], generalised']
         """
         if path is not None:
             ext = Path(path).suffix.lower().lstrip(".")
@@ -399,48 +457,9 @@ class Result:
                     "unknown figure type; allowed extensions: "
                     + ", ".join("." + f for f in _PLOT_FORMATS),
                 )
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
+        from hydrodrive.figure import plot_result
 
-        fig = Figure(figsize=(8.0, 9.0), layout="constrained")
-        FigureCanvasAgg(fig)
-        ax_s, ax_p, ax_v, ax_x = fig.subplots(4, 1, sharex=True)
-        t = self.t
-
-        ax_s.plot(t, self.xs * 1e6, color="C0", label="xs")
-        u = self.drive.ports.underlap
-        if u > 0:
-            for sign in (1, -1):
-                ax_s.axhline(sign * u * 1e6, color="0.5", lw=0.8, ls="--")
-        ax_s.set_ylabel("spool xs [µm]")
-        if show_x and np.any(np.isfinite(self.X)):
-            ax_X = ax_s.twinx()
-            ax_X.plot(t, self.X, color="C3", lw=1.0, label="X")
-            ax_X.set_ylabel("X factor [-]", color="C3")
-
-        ax_p.plot(t, self.p1 / 1e5, label="p1")
-        ax_p.plot(t, self.p2 / 1e5, label="p2")
-        ax_p.plot(t, self.ple / 1e5, label="ple")
-        ax_p.set_ylabel("pressure [bar]")
-        ax_p.legend(loc="best", fontsize="small")
-
-        ax_v.plot(t, self.v * 1e3, color="C2")
-        ax_v.set_ylabel("velocity [mm/s]")
-        ax_x.plot(t, self.x * 1e3, color="C4")
-        ax_x.set_ylabel("position [mm]")
-        ax_x.set_xlabel("time [s]")
-        for ax in (ax_s, ax_p, ax_v, ax_x):
-            ax.grid(True, lw=0.4, alpha=0.6)
-
-        s = self.stats
-        fig.suptitle(
-            f"{self.model} model — solver {s.solver}, {s.n_steps} steps, "
-            f"{s.wall_time * 1e3:.3g} ms"
-        )
-        if path is not None:
-            with atomic_path(path) as tmp:
-                fig.savefig(tmp, format=Path(path).suffix.lower().lstrip("."))
-        return fig
+        return plot_result(self, path, show_x=show_x, ax=ax, title=title, label=label)
 
     # --------------------------------------------------------------- summary
     def summary(self) -> dict[str, Any]:
@@ -454,7 +473,11 @@ class Result:
             ``peaks``: ``max_abs_v`` [m/s], ``max_p1``, ``min_p1``, ``max_p2``, ``min_p2``,
             ``min_pressure`` (lowest chamber pressure), ``max_abs_ple`` [Pa]; ``stats``: the
             solver statistics; ``warnings``: where the run left its model's validity
-            (:class:`~hydrodrive.errors.ModelValidityWarning`), else empty; ``units``: unit
+            (:class:`~hydrodrive.errors.ModelValidityWarning`: pressures outside
+            [p_cav, Ps], end stops hit; :mod:`hydrodrive.validity`), else empty;
+            ``contacts``: the end-stop contacts, each ``end`` ("cap" or "rod"), ``t_start``,
+            ``t_end`` [s], ``peak_force`` [N], ``max_penetration`` [m] (the first 1000);
+            ``n_contacts``: how many there were; ``units``: unit
             of every entry above. Non-finite numbers (a failed run) are given as None so
             that the dict stays strict JSON.
         """
@@ -482,6 +505,7 @@ class Result:
         units.update({k: VARIABLES[k][0] for k in final})
         units.update({"max_abs_v": "m/s"})
         units.update({k: "Pa" for k in peaks if k != "max_abs_v"})
+        units.update({"peak_force": "N", "max_penetration": "m"})  # of each contact
         return {
             "model": self.model,
             "hydrodrive_version": _version(),
@@ -493,5 +517,7 @@ class Result:
             "peaks": peaks,
             "stats": self.stats.to_dict(),
             "warnings": [str(w) for w in self.meta.get("warnings", [])],
+            "contacts": [dict(c) for c in self.meta.get("contacts", [])],
+            "n_contacts": int(self.meta.get("n_contacts", len(self.meta.get("contacts", [])))),
             "units": units,
         }

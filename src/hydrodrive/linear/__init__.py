@@ -1,0 +1,14 @@
+"""Linear analysis for control design (docs/linear.md).
+
+The drive linearised about a steady motion of the same compiled model the simulator runs:
+operating points, state-space models, valve coefficients, hydraulic natural frequency,
+frequency responses measured on the nonlinear simulator, loop margins of the P/PI
+controllers of :mod:`hydrodrive.commands`.
+"""
+
+from __future__ import annotations
+
+from hydrodrive.linear.operating import OperatingPoint, operating_point
+from hydrodrive.linear.statespace import linearize
+
+__all__ = ["OperatingPoint", "linearize", "operating_point"]

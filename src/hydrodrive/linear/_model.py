@@ -1,0 +1,270 @@
+"""The one adapter between the linear analysis and the model internals.
+
+Everything :mod:`hydrodrive.linear` needs from the simulator's model — linking a
+:class:`~hydrodrive.params.Drive` into the packed arrays, evaluating the compiled right-hand
+side and outputs, the names and indices of the states, the port-area corners — is reached
+through :class:`Plant` here, so that a redesign of :mod:`hydrodrive.models` only changes this
+file. The functions evaluated are the simulator's own compiled kernels
+(:func:`hydrodrive.models.rhs.rhs` and :func:`~hydrodrive.models.rhs.outputs`), so the linear
+model is the linearisation of exactly what :func:`hydrodrive.simulate` integrates.
+
+States of the linear model (SI), in this order:
+
+* ``xs`` spool position [m]; ``vs`` spool velocity [m/s] (second-order valve only);
+* ``x`` piston position [m]; ``v`` piston velocity [m/s];
+* fundamental model: ``p1``, ``p2`` chamber pressures [Pa];
+  generalised model: ``ple`` effective load pressure [Pa] (paper eq 16).
+
+Inputs: ``u`` valve voltage [V], ``force`` external force opposing extension [N].
+Outputs: ``x`` [m], ``v`` [m/s], ``p1``, ``p2`` [Pa], ``pl`` = PLE [Pa] (eq 16),
+``q1`` valve flow into chamber 1, ``q2`` valve flow out of chamber 2 [m^3/s].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydrodrive.errors import ParameterError
+from hydrodrive.params import Drive
+
+INPUTS = ("u", "force")
+OUTPUTS = ("x", "v", "p1", "p2", "pl", "q1", "q2")
+MODELS = ("fundamental", "generalised")
+
+
+@dataclass(frozen=True)
+class Constants:
+    """The drive's numbers the linear analysis needs [SI]."""
+
+    a1: float  # piston area [m^2]
+    a2: float  # annulus area [m^2]
+    gamma: float  # A1/A2 [-]
+    ae: float  # (A1 + A2)/2 [m^2] (eq 16)
+    stroke: float  # piston stroke [m]
+    mass: float  # moving mass [kg]
+    viscous: float  # viscous friction [N s/m]
+    coulomb: float  # Coulomb friction [N]
+    v_smooth: float  # friction sign regularisation [m/s]
+    ps: float  # supply [Pa]
+    pt: float  # tank [Pa]
+    p_cav: float  # cavitation pressure [Pa]
+    p_tr: float  # laminar transition pressure [Pa]
+    cd: float  # discharge coefficient [-]
+    rho: float  # density [kg/m^3]
+    w: float  # area gradient [m]
+    laps: tuple[float, float, float, float]  # P->A, B->T, A->T, P->B [m]
+    clearance: float  # radial clearance [m]
+    gain: float  # KA*Ks [m/V]
+    spool_stroke: float  # [m]
+    order: int  # valve order 1 or 2
+
+
+def _models():
+    """The model package, imported on first use (it loads numba)."""
+    from hydrodrive.models import layout, rhs, system
+
+    return layout, rhs, system
+
+
+class Plant:
+    """A drive linked once for evaluation at arbitrary states and constant inputs.
+
+    Parameters
+    ----------
+    drive : Drive
+    model : {"fundamental", "generalised"}
+    x_factor : str
+        X-factor method of the generalised model (see :func:`hydrodrive.simulate`).
+    x_rate : bool
+        Include the X-rate compressibility term (generalised model).
+    """
+
+    def __init__(self, drive: Drive, model: str = "fundamental", *, x_factor: str = "exact",
+                 x_rate: bool = False) -> None:
+        if not isinstance(drive, Drive):
+            raise ParameterError("drive", type(drive).__name__, "must be a hydrodrive.Drive")
+        if model not in MODELS:
+            raise ParameterError("model", model, f"must be one of {', '.join(MODELS)}")
+        L, R, S = _models()
+        self._L, self._R = L, R
+        self.drive = drive
+        self.model = model
+        sysm = S.build(drive, 0.0, model=model, x_factor=x_factor, x_rate=x_rate)
+        self._P = sysm.P.copy()
+        self._IP = sysm.IP.copy()
+        self._terms = sysm.terms.copy()
+        self._table = sysm.table
+        self._ctrl = sysm.ctrl
+        self._fterms, self._ftable = sysm.fterms, sysm.ftable
+        self._P[L.P_FEXT] = 0.0
+        self._IP[L.I_FSIGNAL] = 0  # the force is an input of the linear model
+        names = ["xs"]
+        idx = [L.S_XS]
+        if drive.valve.order == 2:
+            names.append("vs")
+            idx.append(L.S_VS)
+        names += ["x", "v"]
+        idx += [L.S_X, L.S_V]
+        if model == "fundamental":
+            names += ["p1", "p2"]
+            idx += [L.S_PA, L.S_PB]
+        else:
+            names.append("ple")
+            idx.append(L.S_PA)
+        self.states = tuple(names)
+        self._idx = np.array(idx)
+        self.pressure_states = tuple(n for n in names if n.startswith("p"))
+        self._out_idx = np.array([L.O_POS, L.O_VEL, L.O_P1, L.O_P2, L.O_PLE, L.O_Q1, L.O_Q2])
+        cy, lo, fl, po, va, su = (drive.cylinder, drive.load, drive.fluid, drive.ports,
+                                  drive.valve, drive.supply)
+        self.c = Constants(
+            a1=cy.a1, a2=cy.a2, gamma=cy.a1 / cy.a2, ae=0.5 * (cy.a1 + cy.a2), stroke=cy.stroke,
+            mass=lo.mass, viscous=lo.viscous, coulomb=lo.coulomb, v_smooth=lo.v_smooth,
+            ps=su.ps, pt=su.pt, p_cav=fl.p_cav, p_tr=fl.p_transition, cd=fl.cd, rho=fl.rho,
+            w=po.w, laps=tuple(float(e) for e in po.edge_laps), clearance=po.radial_clearance,
+            gain=va.gain, spool_stroke=va.stroke, order=va.order,
+        )
+        self._y = np.zeros(L.N_STATES)
+        self._dy = np.zeros(L.N_STATES)
+        self._out = np.zeros(L.N_OUT)
+
+    # ------------------------------------------------------------------ evaluation
+    def index(self, name: str) -> int:
+        """Position of state ``name`` in :attr:`states`."""
+        return self.states.index(name)
+
+    def _load(self, z: np.ndarray, w: np.ndarray) -> None:
+        L = self._L
+        self._y[:] = 0.0
+        self._y[self._idx] = z
+        self._terms[0, L_CONST_LEVEL] = w[0]
+        self._P[L.P_FEXT] = w[1]
+
+    def f(self, z, w) -> np.ndarray:
+        """dz/dt [state units / s] of the compiled RHS at state ``z``, inputs ``w = (u, force)``."""
+        self._load(np.asarray(z, float), np.asarray(w, float))
+        self._R.rhs(0.0, 0.0, self._y, self._P, self._IP, self._terms, self._table,
+                    self._fterms, self._ftable, self._ctrl, self._dy)
+        return self._dy[self._idx].copy()
+
+    def h(self, z, w) -> np.ndarray:
+        """Outputs (:data:`OUTPUTS` order, SI) of the compiled model at ``z``, ``w``."""
+        return self._all_outputs(z, w)[self._out_idx].copy()
+
+    def _all_outputs(self, z, w) -> np.ndarray:
+        self._load(np.asarray(z, float), np.asarray(w, float))
+        self._R.outputs(0.0, 0.0, self._y, self._P, self._IP, self._terms, self._table,
+                        self._ctrl, self._out)
+        return self._out
+
+    def x_factor(self, xs: float) -> float:
+        """X factor [-] at spool position ``xs`` [m] (generalised model; NaN otherwise)."""
+        z = np.zeros(len(self.states))
+        z[0] = xs
+        return float(self._all_outputs(z, (0.0, 0.0))[self._L.O_X])
+
+    def chamber_pressures(self, xs: float, ple: float) -> tuple[float, float]:
+        """P1, P2 [Pa] from eqs 21-22 at spool position ``xs`` [m] and PLE [Pa] (generalised)."""
+        z = self._state(xs=xs, ple=ple)
+        o = self._all_outputs(z, (0.0, 0.0))
+        return float(o[self._L.O_P1]), float(o[self._L.O_P2])
+
+    def valve_flows(self, xs: float, p1: float, p2: float) -> tuple[float, float]:
+        """Valve flows Q1 into chamber 1 and Q2 out of chamber 2 [m^3/s] (eqs 6-7).
+
+        Fundamental model only; the flows exclude the cross-piston leakage.
+        """
+        o = self._all_outputs(self._state(xs=xs, p1=p1, p2=p2), (0.0, 0.0))
+        return float(o[self._L.O_Q1]), float(o[self._L.O_Q2])
+
+    def load_flow(self, xs: float, ple: float) -> float:
+        """Effective load flow QLE [m^3/s] (eq 26) at ``xs`` [m], PLE [Pa] (generalised).
+
+        Includes the cross-piston leakage (build the Plant from a drive without it to exclude
+        it).
+        """
+        o = self._all_outputs(self._state(xs=xs, ple=ple), (0.0, 0.0))
+        return float(0.5 * (1.0 + self.c.gamma) * o[self._L.O_Q2])
+
+    def _state(self, **values: float) -> np.ndarray:
+        z = np.zeros(len(self.states))
+        for k, val in values.items():
+            z[self.index(k)] = val
+        return z
+
+    def volumes(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """Chamber volumes V1, V2 [m^3] at piston position(s) ``x`` [m], as the RHS uses them."""
+        xa = np.atleast_1d(np.asarray(x, dtype=float))
+        v1 = np.empty_like(xa)
+        v2 = np.empty_like(xa)
+        for i, xi in enumerate(xa):
+            v1[i], v2[i] = self._R._volumes(float(xi), self._P)
+        return v1, v2
+
+    def bulk(self, p: float) -> float:
+        """Effective bulk modulus [Pa] at gauge pressure ``p`` [Pa] (as the RHS uses it)."""
+        from hydrodrive.physics.fluid import bulk_modulus
+
+        d = self.drive.fluid
+        return float(bulk_modulus(float(p), d.bulk, d.air_fraction, d.p_cav))
+
+    # ------------------------------------------------------------------ smoothness
+    def spool_corners(self) -> np.ndarray:
+        """Spool positions [m] where a port area has a corner (zero clearance) or the
+        spool stops; derivatives across them are one-sided."""
+        c = self.c
+        la, lb, lc, ld = c.laps
+        pts = [c.spool_stroke, -c.spool_stroke]
+        if c.clearance <= 0.0:
+            pts += [-la, -lb, lc, ld]
+        return np.array(pts)
+
+    def smooth_scales(self, z: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Length over which the RHS is smooth around ``z`` and ``w``, per state and input.
+
+        The first difference step of the Jacobian is a fraction of it: below a corner
+        (spool at a port edge with zero clearance, the spool stop, the end stops), below the
+        laminar transition of the orifice law, the tanh width of the friction sign.
+        """
+        c = self.c
+        zs = np.empty(len(self.states))
+        for i, name in enumerate(self.states):
+            val = z[i]
+            if name == "xs":
+                d = np.min(np.abs(self.spool_corners() - val))
+                zs[i] = min(d, c.spool_stroke)
+                if c.clearance > 0.0:
+                    zs[i] = min(zs[i], max(c.clearance, d))
+            elif name == "vs":
+                zs[i] = c.spool_stroke * 100.0
+            elif name == "x":
+                zs[i] = max(min(val, c.stroke - val), 1e-3 * c.stroke)
+            elif name == "v":
+                zs[i] = c.v_smooth + abs(val)
+            else:
+                p = self.pressure_values(z)
+                zs[i] = max(min(abs(p[0] - c.ps), abs(p[0] - c.pt), abs(p[1] - c.ps),
+                                abs(p[1] - c.pt), abs(p[0] - c.p_cav), abs(p[1] - c.p_cav)),
+                            c.p_tr, 1e3)
+        xs_u = c.gain * w[0]
+        du = np.min(np.abs(self.spool_corners()[:2] - xs_u)) / c.gain
+        ws = np.array([min(du, c.spool_stroke / c.gain), 1e3])
+        return zs, ws
+
+    def pressure_values(self, z: np.ndarray) -> tuple[float, float]:
+        """Chamber pressures P1, P2 [Pa] at state ``z``."""
+        o = self._all_outputs(z, (0.0, 0.0))
+        return float(o[self._L.O_P1]), float(o[self._L.O_P2])
+
+    def pressure_bounds(self) -> list[tuple[float, float]]:
+        """Search interval [Pa] of each pressure state for the steady solver."""
+        c = self.c
+        span = c.ps - c.pt
+        if self.model == "fundamental":
+            return [(c.p_cav, c.pt + 4.0 * span + 1e6)] * 2
+        return [(-40.0 * span, 40.0 * span)]
+
+
+L_CONST_LEVEL = 2  # column of a constant term's level in the packed command (commands._kernels)

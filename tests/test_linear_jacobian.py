@@ -12,11 +12,10 @@ import numpy as np
 import pytest
 
 import hydrodrive as hd
+from _linear_mpref import jacobian as mp_jacobian
+from hydrodrive.linear._model import Plant
 from hydrodrive.linear.operating import operating_point
 from hydrodrive.linear.statespace import linear_matrices
-from hydrodrive.linear._model import Plant
-
-from _linear_mpref import jacobian as mp_jacobian
 
 RTOL = 1e-7
 

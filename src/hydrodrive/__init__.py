@@ -28,6 +28,12 @@ _LAZY = {
     "ModelValidityWarning": "hydrodrive.errors",
     "presets": "hydrodrive.presets",
     "commands": "hydrodrive.commands",
+    "linear": "hydrodrive.linear",
+    "linearize": "hydrodrive.linear",
+    "valve_coefficients": "hydrodrive.linear",
+    "natural_frequency": "hydrodrive.linear",
+    "frequency_response": "hydrodrive.linear",
+    "loop_margins": "hydrodrive.linear",
 }
 
 __all__ = sorted([*_LAZY, "__version__"])

@@ -8,7 +8,21 @@ controllers of :mod:`hydrodrive.commands`.
 
 from __future__ import annotations
 
+from hydrodrive.linear.coefficients import (
+    NaturalFrequency,
+    ValveCoefficients,
+    natural_frequency,
+    valve_coefficients,
+)
 from hydrodrive.linear.operating import OperatingPoint, operating_point
 from hydrodrive.linear.statespace import linearize
 
-__all__ = ["OperatingPoint", "linearize", "operating_point"]
+__all__ = [
+    "NaturalFrequency",
+    "OperatingPoint",
+    "ValveCoefficients",
+    "linearize",
+    "natural_frequency",
+    "operating_point",
+    "valve_coefficients",
+]

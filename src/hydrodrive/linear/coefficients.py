@@ -101,8 +101,8 @@ def valve_coefficients(drive, xs: float, *, pl: float | None = None) -> ValveCoe
     --------
     >>> import hydrodrive as hd
     >>> k = hd.valve_coefficients(hd.presets.moog76_102(), 0.0)
-    >>> round(k.kq, 3), f"{k.kc:.3e}"      # m^3/s/m, m^3/s/Pa
-    (1.112, 2.068e-13)
+    >>> round(k.kq, 3), round(k.kc * 1e13, 3)      # m^3/s/m, 1e-13 m^3/s/Pa
+    (1.112, 2.068)
     """
     from hydrodrive.linear.operating import _finite
 
@@ -206,7 +206,7 @@ def natural_frequency(drive, x=None, *, model: str = "fundamental", xs=None, v=N
     --------
     >>> import hydrodrive as hd
     >>> nf = hd.natural_frequency(hd.presets.moog76_102(), 0.125)
-    >>> round(float(nf.omega_h[0]) / (2 * 3.141592653589793), 1)   # Hz at mid-stroke
+    >>> round(float(nf.omega_h) / (2 * 3.141592653589793), 1)   # Hz at mid-stroke
     109.8
     """
     from scipy.optimize import minimize_scalar

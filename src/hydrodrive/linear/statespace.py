@@ -85,7 +85,7 @@ def linearize(drive, *, model: str = "fundamental", xs=None, v=None, x=None, u=N
     >>> sys = hd.linearize(hd.presets.moog76_102(), v=0.05)
     >>> sys.state_labels, sys.input_labels
     (['xs', 'x', 'v', 'p1', 'p2'], ['u', 'force'])
-    >>> round(abs(sys(2j * 3.1416)[1, 0]) * 1e3, 1)   # |v/u| at 1 Hz, (mm/s)/V
+    >>> round(float(abs(sys(2j * 3.1416)[1, 0])) * 1e3, 1)   # |v/u| at 1 Hz, (mm/s)/V
     18.1
     """
     import control

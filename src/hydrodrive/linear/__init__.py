@@ -14,13 +14,16 @@ from hydrodrive.linear.coefficients import (
     natural_frequency,
     valve_coefficients,
 )
+from hydrodrive.linear.freqresp import FrequencyResponse, frequency_response
 from hydrodrive.linear.operating import OperatingPoint, operating_point
 from hydrodrive.linear.statespace import linearize
 
 __all__ = [
+    "FrequencyResponse",
     "NaturalFrequency",
     "OperatingPoint",
     "ValveCoefficients",
+    "frequency_response",
     "linearize",
     "natural_frequency",
     "operating_point",

@@ -15,16 +15,19 @@ from hydrodrive.linear.coefficients import (
     valve_coefficients,
 )
 from hydrodrive.linear.freqresp import FrequencyResponse, frequency_response
+from hydrodrive.linear.margins import LoopMargins, loop_margins
 from hydrodrive.linear.operating import OperatingPoint, operating_point
 from hydrodrive.linear.statespace import linearize
 
 __all__ = [
     "FrequencyResponse",
+    "LoopMargins",
     "NaturalFrequency",
     "OperatingPoint",
     "ValveCoefficients",
     "frequency_response",
     "linearize",
+    "loop_margins",
     "natural_frequency",
     "operating_point",
     "valve_coefficients",

@@ -1,0 +1,195 @@
+"""Loop margins of the drive's P/PI position and velocity controllers (python-control).
+
+The loop is the controller C(s) = kp + ki/s of :func:`hydrodrive.commands.position_control`
+or :func:`~hydrodrive.commands.velocity_control` in series with the linearised drive from
+the valve voltage u to the measured piston position x or velocity v (unity feedback, as
+the compiled controller: u = C·(reference − measured), docs/commands.md). Gain and phase
+margins, the crossover frequencies and the closed-loop bandwidth are python-control's
+(:func:`control.stability_margins`, :func:`control.bandwidth`). The controller's output
+saturation is not part of the linear loop.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hydrodrive.errors import ParameterError
+from hydrodrive.linear.operating import OperatingPoint
+
+
+@dataclass(frozen=True)
+class LoopMargins:
+    """Margins of one closed loop (SI; frequencies in rad/s).
+
+    Attributes
+    ----------
+    mode : str
+        "position" or "velocity".
+    kp, ki : float
+        The controller's gains [V/m, V/(m·s)] or [V/(m/s), V/m].
+    gain_margin : float
+        Factor by which the loop gain may grow before instability [-] (inf: none).
+    phase_margin : float
+        [deg].
+    w_phase_crossover : float
+        Where the loop phase is −180° (the gain margin's frequency) [rad/s].
+    w_gain_crossover : float
+        Where |L| = 1 (the phase margin's frequency) [rad/s].
+    bandwidth : float
+        −3 dB frequency of the closed loop reference → measured [rad/s].
+    kp_max : float
+        Largest proportional gain with a stable closed loop, ki held [same unit as kp].
+    stable : bool
+        Whether the closed loop with the given gains is stable.
+    operating_point : OperatingPoint
+    """
+
+    mode: str
+    kp: float
+    ki: float
+    gain_margin: float
+    phase_margin: float
+    w_phase_crossover: float
+    w_gain_crossover: float
+    bandwidth: float
+    kp_max: float
+    stable: bool
+    operating_point: OperatingPoint = field(repr=False)
+
+    def as_dict(self) -> dict:
+        """Plain values (JSON); inf/NaN become None."""
+        def num(v):
+            v = float(v)
+            return v if math.isfinite(v) else None
+        keys = ("kp", "ki", "gain_margin", "phase_margin", "w_phase_crossover",
+                "w_gain_crossover", "bandwidth", "kp_max")
+        return {"mode": self.mode, **{k: num(getattr(self, k)) for k in keys},
+                "stable": bool(self.stable), "operating_point": self.operating_point.as_dict()}
+
+
+def plant_tf(sys, output: str):
+    """The drive from u to ``output`` as a StateSpace; for outputs other than x, the
+    piston-position state is removed (nothing depends on it at a steady motion but for
+    rounding; it would put a pole at 0 into the loop)."""
+    import control
+
+    g = sys[output, "u"]
+    if output != "x":
+        keep = [i for i, n in enumerate(sys.state_labels) if n != "x"]
+        g = control.ss(g.A[np.ix_(keep, keep)], g.B[keep], g.C[:, keep], g.D,
+                       states=[sys.state_labels[i] for i in keep], inputs=["u"],
+                       outputs=[output])
+    return g
+
+
+def controller_tf(kp: float, ki: float):
+    """C(s) = kp + ki/s as a python-control transfer function."""
+    import control
+
+    if ki > 0.0:
+        return control.tf([kp, ki], [1.0, 0.0])
+    return control.tf([kp], [1.0])
+
+
+def _stable(g, kp: float, ki: float) -> bool:
+    import control
+
+    cl = control.feedback(controller_tf(kp, ki) * g, 1)
+    return bool(np.all(np.real(cl.poles()) < -1e-9))
+
+
+def critical_gain(g, ki: float, kp_guess: float) -> float:
+    """Largest kp [controller units] with a stable loop (ki held), by bisection."""
+    hi = max(kp_guess, 1e-12)
+    for _ in range(200):
+        if not _stable(g, hi, ki):
+            break
+        hi *= 2.0
+    else:
+        return math.inf
+    lo = hi / 2.0
+    while not _stable(g, lo, ki):
+        lo /= 2.0
+        if lo < 1e-12 * hi:
+            return 0.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _stable(g, mid, ki):
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-10 * hi:
+            break
+    return lo
+
+
+def loop_margins(drive, controller, *, model: str = "fundamental", x=None, v=None,
+                 force=None, x_factor: str = "exact") -> LoopMargins:
+    """Gain and phase margins, crossovers, bandwidth and the largest stable kp of a loop.
+
+    Parameters
+    ----------
+    drive : Drive
+    controller : Controller
+        From :func:`hydrodrive.commands.position_control` or ``velocity_control``.
+    model : {"fundamental", "generalised"}
+    x : float or None
+        Piston position of the operating point [m]; None = the reference at t = 0 for a
+        position loop (mid-stroke if that is outside the stroke), else mid-stroke.
+    v : float or None
+        Velocity of the operating point [m/s]; None = 0 for a position loop, the reference
+        at t = 0 for a velocity loop.
+    force : float or None
+        External force [N]; None = the drive's.
+    x_factor : str
+        X-factor method (generalised model).
+
+    Returns
+    -------
+    LoopMargins
+
+    Examples
+    --------
+    >>> import hydrodrive as hd
+    >>> d = hd.presets.moog76_102().replace(**{"load.coulomb": 0.0})
+    >>> m = hd.loop_margins(d, hd.commands.position_control(0.125, kp=100.0))
+    >>> round(m.phase_margin), round(m.kp_max)           # deg, V/m
+    (91, 12815)
+    """
+    import control
+
+    from hydrodrive.commands import Controller, evaluate
+    from hydrodrive.linear.operating import operating_point
+    from hydrodrive.linear.statespace import linearize
+
+    if not isinstance(controller, Controller):
+        raise ParameterError("controller", type(controller).__name__,
+                             "must be a hydrodrive.commands Controller (position_control or "
+                             "velocity_control)")
+    ref0 = float(evaluate(controller, 0.0))
+    stroke = drive.cylinder.stroke
+    if controller.mode == "position":
+        output = "x"
+        if x is None:
+            x = ref0 if 0.0 <= ref0 <= stroke else None
+        v = 0.0 if v is None else v
+    else:
+        output = "v"
+        v = ref0 if v is None else v
+    op = operating_point(drive, model=model, v=v, x=x, force=force, x_factor=x_factor)
+    sys = linearize(drive, model=model, x_factor=x_factor, operating_point_=op)
+    g = plant_tf(sys, output)
+    kp, ki = float(controller.kp), float(controller.ki)
+    loop = controller_tf(kp, ki) * g
+    gm, pm, _sm, wpc, wgc, _wms = control.stability_margins(loop)
+    stable = _stable(g, kp, ki)
+    bw = float("nan")
+    if stable:
+        bw = float(control.bandwidth(control.feedback(loop, 1)))
+    guess = kp * gm if math.isfinite(gm) and gm > 0 else max(kp, 1.0)
+    kp_max = critical_gain(g, ki, guess if kp > 0 else 1.0)
+    return LoopMargins(controller.mode, kp, ki, float(gm), float(pm), float(wpc), float(wgc),
+                       bw, float(kp_max), stable, op)

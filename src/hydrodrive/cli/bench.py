@@ -175,4 +175,28 @@ def sim(
     typer.echo(verdict)
 
 
+@bench_app.command("freqresp")
+def freqresp(
+    repeats: int = typer.Option(3, "--repeats", help="Timed sweeps per case; the best is kept."),
+    points: int = typer.Option(30, "--points", help="Frequencies per sweep."),
+    fmt: str = typer.Option("table", "--format", help="table, csv or json."),
+) -> None:
+    """Stepped-sine sweep 1 Hz..0.8·ω_h/2π on simulate() (target ≤ 10 s, docs/linear.md)."""
+    from hydrodrive.cli.xfactor import _check_format, emit
+    from hydrodrive.errors import ParameterError
+
+    _check_format(fmt)
+    for option, value, low in (("--repeats", repeats, 1), ("--points", points, 2)):
+        if value < low:
+            raise ParameterError(option, value, f"must be an integer >= {low}")
+    from hydrodrive.bench.freqresp import run
+
+    rows = run(repeats=repeats, points=points)
+    cols = [("model", "model", ""), ("case", "case", ""), ("points", "points", ""),
+            ("f_max_hz", "f max Hz", ".1f"), ("wall_s", "wall s", ".3f"),
+            ("max_distortion", "max THD", ".2g"), ("min_coherence", "min coherence", ".6f"),
+            ("met", "≤ 10 s", "")]
+    emit(rows, cols, fmt, f"hydrodrive bench freqresp (best of {repeats})")
+
+
 app.add_typer(bench_app, name="bench")

@@ -1,0 +1,232 @@
+"""``hydrodrive linearize`` and ``hydrodrive bode`` (docs/linear.md). Thin: parse and print.
+
+Only typer is imported at module level; the scenario layer, numba, python-control and
+matplotlib inside the commands.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from hydrodrive.cli import app
+
+__all__ = ["bode", "linearize"]
+
+_AT_UNITS = {"xs": "m", "v": "m/s", "u": "V"}
+_AT_HELP = ('Operating point: "xs=10 um" (spool position), "v=50 mm/s" (piston velocity) or '
+            '"u=2 V" (valve voltage); default v=0 (the hydraulic null).')
+_SET_HELP = 'Override a scenario value, path=value (repeatable), as in `hydrodrive run`.'
+
+
+def _parse_at(text: str | None) -> dict[str, float]:
+    from hydrodrive.errors import ParameterError
+    from hydrodrive.scenario import parse_quantity
+
+    if text is None:
+        return {}
+    key, eq, value = text.partition("=")
+    key = key.strip()
+    if not eq or key not in _AT_UNITS:
+        raise ParameterError("--at", text, 'must be xs=<length>, v=<velocity> or u=<voltage>, '
+                             'e.g. "v=50 mm/s"')
+    return {key: parse_quantity(value.strip(), _AT_UNITS[key], f"--at {key}")}
+
+
+def _setup(scenario: Path, sets: list[str] | None, model: str | None, at: str | None,
+           x: str | None) -> tuple[Any, str, dict[str, Any]]:
+    """The scenario's drive, the model and the operating-point keywords."""
+    from hydrodrive.scenario import load_scenario, parse_quantity
+
+    sc = load_scenario(scenario, list(sets or ()))
+    model = model or sc.settings.get("model") or "fundamental"
+    kw: dict[str, Any] = _parse_at(at)
+    if x is not None:
+        kw["x"] = parse_quantity(x, "m", "--x")
+    return sc.drive, model, kw
+
+
+def _num(v: float) -> float | None:
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _poles(values) -> list[dict[str, float | None]]:
+    out = []
+    for p in values:
+        p = complex(p)
+        w = abs(p)
+        out.append({"re": _num(p.real), "im": _num(p.imag), "hz": _num(w / (2 * math.pi)),
+                    "zeta": _num(-p.real / w) if w > 0 else None})
+    return out
+
+
+@app.command("linearize")
+def linearize(
+    scenario: Annotated[Path, typer.Argument(help="Scenario file (TOML).", show_default=False)],
+    at: Annotated[str | None, typer.Option("--at", help=_AT_HELP, show_default=False)] = None,
+    x: Annotated[str | None, typer.Option(
+        "--x", help='Piston position, e.g. "100 mm" [default: mid-stroke].',
+        show_default=False)] = None,
+    model: Annotated[str | None, typer.Option(
+        "--model", help="fundamental | generalised [default: the scenario's, else "
+        "fundamental].", show_default=False)] = None,
+    sets: Annotated[list[str] | None, typer.Option(
+        "--set", help=_SET_HELP, show_default=False)] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output (SI).")] = False,
+) -> None:
+    """Linearise the scenario's drive: valve coefficients, ω_h, ζ_h, poles and zeros."""
+    import warnings
+
+    from hydrodrive.errors import ModelValidityWarning
+    from hydrodrive.linear import (
+        linearize as lin,
+    )
+    from hydrodrive.linear import (
+        natural_frequency,
+        operating_point,
+        valve_coefficients,
+    )
+
+    drive, model, kw = _setup(scenario, sets, model, at, x)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelValidityWarning)
+        op = operating_point(drive, model=model, **kw)
+    sys = lin(drive, model=model, operating_point_=op)
+    k = valve_coefficients(drive, op.xs, pl=op.pl)
+    nf = natural_frequency(drive, op.x, model=model, xs=op.xs, force=op.force)
+    from hydrodrive.linear.margins import plant_tf
+
+    poles, zeros = _poles(sys.poles()), _poles(plant_tf(sys, "v").zeros())
+    if as_json:
+        data = {"scenario": str(scenario), "model": model,
+                "operating_point": op.as_dict(), "valve_coefficients": k.as_dict(),
+                "omega_h": _num(nf.omega_h), "zeta_h": _num(nf.zeta_h),
+                "omega_h_min": _num(nf.omega_min), "x_omega_h_min": _num(nf.x_min),
+                "states": list(sys.state_labels), "inputs": list(sys.input_labels),
+                "outputs": list(sys.output_labels), "poles": poles, "zeros_v_u": zeros,
+                "A": sys.A.tolist(), "B": sys.B.tolist(), "C": sys.C.tolist(),
+                "D": sys.D.tolist()}
+        typer.echo(json.dumps(data, indent=1))
+        return
+    e = typer.echo
+    e(f"{scenario} — {model} model, linearised at")
+    e(f"  x = {op.x * 1e3:.2f} mm, v = {op.v * 1e3:.4g} mm/s, xs = {op.xs * 1e6:.4g} µm, "
+      f"u = {op.u:.4g} V, force = {op.force:.4g} N")
+    e(f"  P1 = {op.p1 / 1e5:.4g} bar, P2 = {op.p2 / 1e5:.4g} bar, PLE = {op.pl / 1e5:.4g} bar")
+    for note in op.notes:
+        e(f"  warning: {note}")
+    e("valve coefficients (at the operating point's xs and PLE; X = "
+      f"{k.X:.6g})")
+    for name, kq, kc, kp in (("edge pair A (Q1)", k.kq1, k.kc1, k.kp1),
+                             ("edge pair B (Q2)", k.kq2, k.kc2, k.kp2),
+                             ("load flow QLE", k.kq, k.kc, k.kp)):
+        e(f"  {name:17s} Kq = {kq * 60:.4g} (L/min)/mm   Kc = {kc * 6e9:.4g} (L/min)/bar   "
+          f"Kp = {kp * 1e-11:.4g} bar/µm")
+    e(f"hydraulic natural frequency at x: ω_h = {float(nf.omega_h):.4g} rad/s "
+      f"({float(nf.omega_h) / (2 * math.pi):.4g} Hz), ζ_h = {float(nf.zeta_h):.3g}")
+    e(f"  lowest over the stroke: {nf.omega_min / (2 * math.pi):.4g} Hz at x = "
+      f"{nf.x_min * 1e3:.2f} mm")
+    e(f"states {', '.join(sys.state_labels)}; inputs u [V], force [N]")
+    e("poles:")
+    for p in poles:
+        zeta = "" if p["zeta"] is None else f"  ζ = {p['zeta']:.3g}"
+        e(f"  {p['re']:.6g} {p['im']:+.6g}j rad/s   |{p['hz']:.4g} Hz|{zeta}")
+    e("zeros of u → v:" + ("" if zeros else " none"))
+    for z in zeros:
+        e(f"  {z['re']:.6g} {z['im']:+.6g}j rad/s   |{z['hz']:.4g} Hz|")
+
+
+@app.command("bode")
+def bode(
+    scenario: Annotated[Path, typer.Argument(help="Scenario file (TOML).", show_default=False)],
+    input: Annotated[str, typer.Option("--input", help="u | force.")] = "u",
+    output: Annotated[str, typer.Option(
+        "--output", help="x | v | p1 | p2 | pl | q1 | q2.")] = "v",
+    at: Annotated[str | None, typer.Option("--at", help=_AT_HELP, show_default=False)] = None,
+    x: Annotated[str | None, typer.Option(
+        "--x", help='Piston position, e.g. "100 mm" [default: mid-stroke].',
+        show_default=False)] = None,
+    model: Annotated[str | None, typer.Option(
+        "--model", help="fundamental | generalised [default: the scenario's, else "
+        "fundamental].", show_default=False)] = None,
+    measure: Annotated[bool, typer.Option(
+        "--measure", help="Also measure the response on the simulator (stepped sines).")]
+    = False,
+    amplitude: Annotated[str | None, typer.Option(
+        "--amplitude", help='Input amplitude for --measure, e.g. "5 mV" or "20 N" '
+        "[default: 1 mV, or 2 % of the operating voltage if larger; 10 N].",
+        show_default=False)] = None,
+    points: Annotated[int, typer.Option("--points", help="Measured frequencies.")] = 12,
+    sets: Annotated[list[str] | None, typer.Option(
+        "--set", help=_SET_HELP, show_default=False)] = None,
+    out: Annotated[Path, typer.Option("-o", "--output-file", help="Figure (PNG).")]
+    = Path("bode.png"),
+    as_json: Annotated[bool, typer.Option("--json", help="Also print the data as JSON.")]
+    = False,
+) -> None:
+    """Bode plot of the linearised drive; with --measure the simulated points on it."""
+    import warnings
+
+    import numpy as np
+
+    from hydrodrive._io import atomic_write
+    from hydrodrive.errors import ModelValidityWarning, ParameterError
+    from hydrodrive.linear import frequency_response, natural_frequency, operating_point
+    from hydrodrive.linear import linearize as lin
+    from hydrodrive.linear.freqresp import check_names
+    from hydrodrive.linear.plot import bode_figure, linear_bode
+    from hydrodrive.scenario import parse_quantity
+
+    check_names(input, output)
+    if points < 2:
+        raise ParameterError("--points", points, "must be an integer >= 2")
+    if out.suffix.lower() != ".png":
+        raise ParameterError("--output-file", str(out), "must end in .png")
+    if not (out.parent if str(out.parent) else Path(".")).is_dir():
+        raise ParameterError("--output-file", str(out), "its folder does not exist")
+    drive, model, kw = _setup(scenario, sets, model, at, x)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelValidityWarning)
+        op = operating_point(drive, model=model, **kw)
+    sys = lin(drive, model=model, operating_point_=op)
+    wh = float(natural_frequency(drive, op.x, model=model, xs=op.xs, force=op.force).omega_h)
+    fh = wh / (2 * np.pi)
+    freqs = np.geomspace(min(1.0, fh / 100), 3 * fh, 400)
+    measured = None
+    if measure:
+        if amplitude is None:
+            amp = max(1e-3, 0.02 * abs(op.u)) if input == "u" else 10.0
+        else:
+            amp = parse_quantity(amplitude, "V" if input == "u" else "N", "--amplitude")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ModelValidityWarning)
+            measured = frequency_response(drive, input=input, output=output, amplitude=amp,
+                                          frequencies=np.geomspace(1.0, 0.8 * fh, points),
+                                          operating_point=op, model=model)
+    title = (f"{scenario.name}: {model} model at v = {op.v * 1e3:.3g} mm/s, "
+             f"x = {op.x * 1e3:.4g} mm")
+    fig = bode_figure(sys, input, output, freqs, omega_h=wh, measured=measured, title=title)
+    atomic_write(out, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
+    if as_json:
+        mag, ph = linear_bode(sys, input, output, freqs)
+        data = {"scenario": str(scenario), "model": model, "input": input, "output": output,
+                "operating_point": op.as_dict(), "omega_h": wh, "figure": str(out),
+                "linear": {"frequency_hz": freqs.tolist(), "magnitude": mag.tolist(),
+                           "phase_deg": ph.tolist()},
+                "measured": None if measured is None else measured.to_dict()}
+        typer.echo(json.dumps(data, indent=1))
+        return
+    typer.echo(f"wrote {out} (ω_h/2π = {fh:.4g} Hz at x = {op.x * 1e3:.4g} mm)")
+    if measured is not None:
+        mag, ph = linear_bode(sys, input, output, measured.frequency)
+        typer.echo(" f [Hz]   sim/lin [dB]  Δphase [deg]  coherence  THD")
+        for i, f in enumerate(measured.frequency):
+            ddb = 20 * np.log10(measured.magnitude[i] / mag[i])
+            dph = (measured.phase[i] - ph[i] + 180.0) % 360.0 - 180.0
+            typer.echo(f" {f:7.3g}  {ddb:+11.3f}  {dph:+12.2f}  {measured.coherence[i]:9.5f}"
+                       f"  {measured.distortion[i]:.2g}")

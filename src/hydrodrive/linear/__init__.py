@@ -17,6 +17,7 @@ from hydrodrive.linear.coefficients import (
 from hydrodrive.linear.freqresp import FrequencyResponse, frequency_response
 from hydrodrive.linear.margins import LoopMargins, loop_margins
 from hydrodrive.linear.operating import OperatingPoint, operating_point
+from hydrodrive.linear.report import report_section
 from hydrodrive.linear.statespace import linearize
 
 __all__ = [
@@ -30,5 +31,6 @@ __all__ = [
     "loop_margins",
     "natural_frequency",
     "operating_point",
+    "report_section",
     "valve_coefficients",
 ]

@@ -33,7 +33,14 @@ class LoopMargins:
     gain_margin : float
         Factor by which the loop gain may grow before instability [-] (inf: none).
     phase_margin : float
-        [deg].
+        [deg]: python-control's, the smallest over the gain crossovers. A lightly damped
+        hydraulic resonance whose peak rises above 0 dB adds a crossover near ω_h, whose
+        margin is then usually the one reported.
+    phase_margin_low : float
+        Phase margin at the lowest-frequency gain crossover [deg] (the loop's bandwidth
+        crossover, which a P/PI design sets).
+    crossovers : tuple of (float, float)
+        Every gain crossover: (frequency [rad/s], phase margin [deg]).
     w_phase_crossover : float
         Where the loop phase is −180° (the gain margin's frequency) [rad/s].
     w_gain_crossover : float
@@ -52,6 +59,8 @@ class LoopMargins:
     ki: float
     gain_margin: float
     phase_margin: float
+    phase_margin_low: float
+    crossovers: tuple
     w_phase_crossover: float
     w_gain_crossover: float
     bandwidth: float
@@ -64,9 +73,11 @@ class LoopMargins:
         def num(v):
             v = float(v)
             return v if math.isfinite(v) else None
-        keys = ("kp", "ki", "gain_margin", "phase_margin", "w_phase_crossover",
+        keys = ("kp", "ki", "gain_margin", "phase_margin", "phase_margin_low",
+                "w_phase_crossover",
                 "w_gain_crossover", "bandwidth", "kp_max")
         return {"mode": self.mode, **{k: num(getattr(self, k)) for k in keys},
+                "crossovers": [[num(w), num(p)] for w, p in self.crossovers],
                 "stable": bool(self.stable), "operating_point": self.operating_point.as_dict()}
 
 
@@ -185,11 +196,14 @@ def loop_margins(drive, controller, *, model: str = "fundamental", x=None, v=Non
     kp, ki = float(controller.kp), float(controller.ki)
     loop = controller_tf(kp, ki) * g
     gm, pm, _sm, wpc, wgc, _wms = control.stability_margins(loop)
+    _, pms, _, _, wgcs, _ = control.stability_margins(loop, returnall=True)
+    cross = tuple(sorted((float(w), float(p)) for w, p in zip(wgcs, pms, strict=True)))
+    pm_low = cross[0][1] if cross else math.inf
     stable = _stable(g, kp, ki)
     bw = float("nan")
     if stable:
         bw = float(control.bandwidth(control.feedback(loop, 1)))
     guess = kp * gm if math.isfinite(gm) and gm > 0 else max(kp, 1.0)
     kp_max = critical_gain(g, ki, guess if kp > 0 else 1.0)
-    return LoopMargins(controller.mode, kp, ki, float(gm), float(pm), float(wpc), float(wgc),
-                       bw, float(kp_max), stable, op)
+    return LoopMargins(controller.mode, kp, ki, float(gm), float(pm), pm_low, cross,
+                       float(wpc), float(wgc), bw, float(kp_max), stable, op)

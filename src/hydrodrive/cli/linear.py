@@ -119,7 +119,7 @@ def linearize(
       f"u = {op.u:.4g} V, force = {op.force:.4g} N")
     e(f"  P1 = {op.p1 / 1e5:.4g} bar, P2 = {op.p2 / 1e5:.4g} bar, PLE = {op.pl / 1e5:.4g} bar")
     for note in op.notes:
-        e(f"  warning: {note}")
+        e(f"warning: {note}", err=True)
     e("valve coefficients (at the operating point's xs and PLE; X = "
       f"{k.X:.6g})")
     for name, kq, kc, kp in (("edge pair A (Q1)", k.kq1, k.kc1, k.kp1),
@@ -212,6 +212,8 @@ def bode(
              f"x = {op.x * 1e3:.4g} mm")
     fig = bode_figure(sys, input, output, freqs, omega_h=wh, measured=measured, title=title)
     atomic_write(out, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
+    for note in [*op.notes, *([] if measured is None else measured.notes)]:
+        typer.echo(f"warning: {note}", err=True)
     if as_json:
         mag, ph = linear_bode(sys, input, output, freqs)
         data = {"scenario": str(scenario), "model": model, "input": input, "output": output,

@@ -24,7 +24,7 @@ def test_linear_and_simulated_bode_agree_below_a_third_of_omega_h(model, op, amp
     freqs = np.geomspace(1.0, wh / (2 * np.pi) / 3, 4)
     fr = frequency_response(d, amplitude=amplitude, frequencies=freqs, operating_point=op,
                             model=model)
-    sys = linearize(d, model=model, operating_point_=fr.operating_point)
+    sys = linearize(d, model=model, point=fr.operating_point)
     H = np.array([complex(sys(2j * np.pi * f)[1, 0]) for f in freqs])
     db = 20 * np.log10(fr.magnitude / np.abs(H))
     deg = np.degrees(np.angle(fr.response / H))
@@ -59,7 +59,7 @@ def _step_error(d, a, v=0.0, t0=0.3, t_end=0.36):
     dv = run.v[keep] - base.v[keep]
     # linearised at the state where the step starts
     op = operating_point(d, v=v, x=float(np.interp(t0, base.t, base.x)))
-    sys = linearize(d, operating_point_=op)
+    sys = linearize(d, point=op)
     lin = control.step_response(sys[1, 0], T=t).outputs * a
     return float(np.max(np.abs(dv - lin))), float(np.max(np.abs(lin)))
 

@@ -96,7 +96,7 @@ def linearize(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ModelValidityWarning)
         op = operating_point(drive, model=model, **kw)
-    sys = lin(drive, model=model, operating_point_=op)
+    sys = lin(drive, model=model, point=op)
     k = valve_coefficients(drive, op.xs, pl=op.pl)
     nf = natural_frequency(drive, op.x, model=model, xs=op.xs, force=op.force)
     from hydrodrive.linear.margins import plant_tf
@@ -193,7 +193,7 @@ def bode(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ModelValidityWarning)
         op = operating_point(drive, model=model, **kw)
-    sys = lin(drive, model=model, operating_point_=op)
+    sys = lin(drive, model=model, point=op)
     wh = float(natural_frequency(drive, op.x, model=model, xs=op.xs, force=op.force).omega_h)
     fh = wh / (2 * np.pi)
     freqs = np.geomspace(min(1.0, fh / 100), 3 * fh, 400)

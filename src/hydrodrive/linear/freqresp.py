@@ -196,7 +196,7 @@ def frequency_response(drive, *, input: str = "u", output: str = "v", amplitude:
         raise ParameterError("operating_point", operating_point,
                              "must be an OperatingPoint, a dict of its arguments or None")
     sys = linearize(drive, model=model, x_factor=x_factor, x_rate=x_rate,
-                    operating_point_=op)
+                    point=op)
     t_settle = settle_time(sys) if settle is None else _finite("settle", settle, "s")
     L = drive.cylinder.stroke
     field_name = _RESULT_FIELD[output]

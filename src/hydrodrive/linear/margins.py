@@ -191,7 +191,7 @@ def loop_margins(drive, controller, *, model: str = "fundamental", x=None, v=Non
         output = "v"
         v = ref0 if v is None else v
     op = operating_point(drive, model=model, v=v, x=x, force=force, x_factor=x_factor)
-    sys = linearize(drive, model=model, x_factor=x_factor, operating_point_=op)
+    sys = linearize(drive, model=model, x_factor=x_factor, point=op)
     g = plant_tf(sys, output)
     kp, ki = float(controller.kp), float(controller.ki)
     loop = controller_tf(kp, ki) * g

@@ -47,7 +47,7 @@ def _bode(drive, v, amplitude, f_lo):
     from hydrodrive.linear.statespace import linearize
 
     op = operating_point(drive, v=v)
-    sys = linearize(drive, operating_point_=op)
+    sys = linearize(drive, point=op)
     wh = float(natural_frequency(drive, op.x, xs=op.xs).omega_h)
     fh = wh / (2 * math.pi)
     fr = frequency_response(drive, amplitude=amplitude, frequencies=np.geomspace(f_lo, 0.8 * fh,

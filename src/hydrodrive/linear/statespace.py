@@ -33,7 +33,7 @@ def linear_matrices(plant: Plant, op: OperatingPoint) -> dict:
 
 def linearize(drive, *, model: str = "fundamental", xs=None, v=None, x=None, u=None,
               force=None, x_factor: str = "exact", x_rate: bool = False,
-              operating_point_: OperatingPoint | None = None):
+              point: OperatingPoint | None = None):
     """The drive linearised about a steady motion: a ``control.StateSpace`` in SI.
 
     Parameters
@@ -51,7 +51,7 @@ def linearize(drive, *, model: str = "fundamental", xs=None, v=None, x=None, u=N
         Constant external force opposing extension [N]; None = the drive's.
     x_factor, x_rate
         As in :func:`hydrodrive.simulate` (generalised model).
-    operating_point_ : OperatingPoint or None
+    point : OperatingPoint or None
         A point from :func:`hydrodrive.linear.operating_point` to use instead of solving.
 
     Returns
@@ -91,7 +91,7 @@ def linearize(drive, *, model: str = "fundamental", xs=None, v=None, x=None, u=N
     import control
 
     plant = Plant(drive, model, x_factor=x_factor, x_rate=x_rate)
-    op = operating_point_ or operating_point(drive, model=model, xs=xs, v=v, u=u, x=x,
+    op = point or operating_point(drive, model=model, xs=xs, v=v, u=u, x=x,
                                              force=force, plant=plant)
     m = linear_matrices(plant, op)
     sys = control.ss(m["A"], m["B"], m["C"], m["D"], states=list(plant.states),

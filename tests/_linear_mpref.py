@@ -4,7 +4,7 @@ Written from docs/models.md and the paper's equations (fundamental: eqs 6-7, 10-
 generalised: eqs 21-27 with the exact X closed form of docs/xfactor.md), independently of
 the compiled kernels: the linear analysis differentiates the compiled RHS in float64, and
 this copy, differentiated by mpmath at 50 digits, is the reference its error is measured
-against. Zero radial clearance, no end-stop contact, first-order valve.
+against. No end-stop contact, first-order valve, no X-rate term.
 """
 
 from __future__ import annotations
@@ -28,10 +28,19 @@ def _bulk(p, d):
     return pg * (pg + c) / (pg * pg / mp.mpf(d.fluid.bulk) + c)
 
 
+def _edge(o, w, c):
+    # docs/models.md (physics/ports.py): w·max(o, 0) without clearance; with clearance c,
+    # w·√(o² + c²) open and w·c²/√(o² + c²) overlapped
+    if c == 0:
+        return w * max(o, 0)
+    h = mp.sqrt(o * o + c * c)
+    return w * h if o >= 0 else w * c * c / h
+
+
 def _areas(xs, d):
-    w = mp.mpf(d.ports.w)
+    w, c = mp.mpf(d.ports.w), mp.mpf(d.ports.radial_clearance)
     la, lb, lc, ld = (mp.mpf(e) for e in d.ports.edge_laps)
-    return [w * max(o, 0) for o in (xs + la, xs + lb, lc - xs, ld - xs)]
+    return [_edge(o, w, c) for o in (xs + la, xs + lb, lc - xs, ld - xs)]
 
 
 def x_exact(r, gamma):

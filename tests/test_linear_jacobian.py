@@ -25,8 +25,8 @@ def _drive():
     return hd.presets.moog76_102().replace(**{"cylinder.leakage": 1e-13})
 
 
-def _errors(model, **op):
-    d = _drive()
+def _errors(model, clearance=0.0, **op):
+    d = _drive().replace(**{"ports.radial_clearance": clearance})
     plant = Plant(d, model)
     point = operating_point(d, model=model, plant=plant, **op)
     m = linear_matrices(plant, point)
@@ -50,6 +50,16 @@ def _errors(model, **op):
 def test_jacobian_entries_within_1e7(model, op):
     rel, absolute, significant = _errors(model, **op)
     print(f"{model} {op}: max relative error {rel.max():.2e} over {significant.sum()} entries")
+    assert rel.max() <= RTOL
+    assert absolute.max() <= RTOL
+
+
+@pytest.mark.parametrize("model", ["fundamental", "generalised"])
+@pytest.mark.parametrize("xs", [0.0, 4.5e-6, 4.5e-6 + 1e-9, 3e-5])
+def test_jacobian_with_radial_clearance(model, xs):
+    """With a 2.5 µm radial clearance the port areas are smooth at the lap (docs/models.md)."""
+    rel, absolute, significant = _errors(model, clearance=2.5e-6, xs=xs)
+    print(f"{model} xs={xs}: max relative error {rel.max():.2e} over {significant.sum()}")
     assert rel.max() <= RTOL
     assert absolute.max() <= RTOL
 

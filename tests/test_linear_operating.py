@@ -60,3 +60,12 @@ def test_force_signal_needs_an_explicit_force():
         operating_point(d)
     assert e.value.field == "force"
     assert operating_point(d, force=500.0).pl > 0
+
+
+def test_spool_on_a_port_corner_is_refused():
+    d = hd.presets.moog76_102()  # zero radial clearance: the area law has a corner at ±lap
+    with pytest.raises(ParameterError) as e:
+        linearize(d, xs=d.ports.underlap)
+    assert e.value.field == "xs" and "corner" in str(e.value)
+    sys = linearize(d.replace(**{"ports.radial_clearance": 2.5e-6}), xs=d.ports.underlap)
+    assert np.all(np.isfinite(sys.A))

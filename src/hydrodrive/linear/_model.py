@@ -212,8 +212,8 @@ class Plant:
 
     # ------------------------------------------------------------------ smoothness
     def spool_corners(self) -> np.ndarray:
-        """Spool positions [m] where a port area has a corner (zero clearance) or the
-        spool stops; derivatives across them are one-sided."""
+        """Spool positions [m] where the RHS has a corner (a jump of the first derivative):
+        the spool stops, and without radial clearance the port edges xs = ±lap."""
         c = self.c
         la, lb, lc, ld = c.laps
         pts = [c.spool_stroke, -c.spool_stroke]
@@ -221,22 +221,50 @@ class Plant:
             pts += [-la, -lb, lc, ld]
         return np.array(pts)
 
+    def spool_c1_points(self) -> np.ndarray:
+        """Spool positions [m] where the RHS is C¹ but not C² (a jump of the second
+        derivative): the port edges xs = ±lap with radial clearance (physics/ports.py)."""
+        c = self.c
+        if c.clearance <= 0.0:
+            return np.empty(0)
+        la, lb, lc, ld = c.laps
+        return np.array([-la, -lb, lc, ld])
+
+    def xs_step(self, xs: float) -> tuple[float, bool]:
+        """Length [m] over which the RHS is smooth in xs around ``xs``, and whether xs sits
+        on a C¹ point (then the derivative needs odd powers in the extrapolation too).
+
+        Raises ParameterError on a corner, where the derivative does not exist.
+        """
+        c = self.c
+        d0 = float(np.min(np.abs(self.spool_corners() - xs)))
+        if d0 <= 1e-9 * c.spool_stroke:
+            raise ParameterError(
+                "xs", float(xs), "is on a corner of the port areas (zero radial clearance "
+                "and xs = ±lap, or the spool stop): the model has no derivative there; move "
+                "xs off it or set ports.radial_clearance > 0", "m")
+        scale = min(d0, c.spool_stroke)
+        c1 = self.spool_c1_points()
+        if c1.size:
+            d1 = float(np.min(np.abs(c1 - xs)))
+            if d1 <= 1e-9 * c.clearance:
+                return min(scale, c.clearance), True
+            scale = min(scale, d1, max(c.clearance, d1))
+        return scale, False
+
     def smooth_scales(self, z: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Length over which the RHS is smooth around ``z`` and ``w``, per state and input.
 
         The first difference step of the Jacobian is a fraction of it: below a corner
-        (spool at a port edge with zero clearance, the spool stop, the end stops), below the
-        laminar transition of the orifice law, the tanh width of the friction sign.
+        (spool at a port edge, the spool stop, the end stops), below the laminar transition
+        of the orifice law, the tanh width of the friction sign.
         """
         c = self.c
         zs = np.empty(len(self.states))
         for i, name in enumerate(self.states):
             val = z[i]
             if name == "xs":
-                d = np.min(np.abs(self.spool_corners() - val))
-                zs[i] = min(d, c.spool_stroke)
-                if c.clearance > 0.0:
-                    zs[i] = min(zs[i], max(c.clearance, d))
+                zs[i] = self.xs_step(val)[0]
             elif name == "vs":
                 zs[i] = c.spool_stroke * 100.0
             elif name == "x":

@@ -117,12 +117,8 @@ def valve_coefficients(drive, xs: float, *, pl: float | None = None) -> ValveCoe
                              f"{c.spool_stroke:g} m", "m")
     X = gen.x_factor(xs)
     p1, p2 = gen.chamber_pressures(xs, pl)
-    corners = fun.spool_corners()
-    hx = 0.1 * min(float(np.min(np.abs(corners - xs))), c.spool_stroke)
-    if hx <= 1e-12 * c.spool_stroke:
-        raise ParameterError("xs", xs, "is on a corner of the port areas (zero radial "
-                             "clearance and xs = ±lap): the coefficients are one-sided "
-                             "there; move xs off it or set ports.radial_clearance > 0", "m")
+    scale, c1 = fun.xs_step(xs)
+    hx = 0.1 * scale
     hp = 0.1 * max(min(abs(c.ps - p1), abs(p1 - c.pt), abs(c.ps - p2), abs(p2 - c.pt)),
                    c.p_tr, 1e3)
 
@@ -130,7 +126,7 @@ def valve_coefficients(drive, xs: float, *, pl: float | None = None) -> ValveCoe
         return np.array(fun.valve_flows(a[0], a[1], a[2]))
 
     a0 = np.array([xs, p1, p2])
-    dq_dxs, _ = ridders(flows, a0, 0, hx)
+    dq_dxs, _ = ridders(flows, a0, 0, hx, not c1)
     dq_dp1, _ = ridders(flows, a0, 1, hp)
     dq_dp2, _ = ridders(flows, a0, 2, hp)
     kq1, kc1 = dq_dxs[0], -dq_dp1[0]
@@ -141,7 +137,7 @@ def valve_coefficients(drive, xs: float, *, pl: float | None = None) -> ValveCoe
 
     b0 = np.array([xs, pl])
     hpl = hp * 2.0 * (1.0 + c.gamma**3) / (c.gamma**2 * (1.0 + c.gamma))
-    kq = ridders(qle, b0, 0, hx)[0][0]
+    kq = ridders(qle, b0, 0, hx, not c1)[0][0]
     kc = -ridders(qle, b0, 1, hpl)[0][0]
     vals = [float(a) for a in (kq1, kc1, kq2, kc2, kq, kc)]
     kq1, kc1, kq2, kc2, kq, kc = vals

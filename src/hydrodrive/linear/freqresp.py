@@ -238,6 +238,9 @@ def frequency_response(drive, *, input: str = "u", output: str = "v", amplitude:
         coh[i] = p1 / total if total > 0 else 1.0
         thd[i] = math.sqrt(float(np.sum(np.abs(yh) ** 2))) / abs(y1) if abs(y1) > 0 else math.inf
     phase = np.degrees(np.unwrap(np.angle(resp)))
+    if notes:
+        warnings.warn(f"frequency_response: {len(notes)} of the simulations left the model's "
+                      f"validity; first: {notes[0]}", ModelValidityWarning, stacklevel=2)
     return FrequencyResponse(freqs, resp, np.abs(resp), phase, coh, thd, input, output,
                              amplitude, op, model, notes)
 

@@ -21,7 +21,7 @@ NTAB = 12  # tableau rows: the smallest step is h0 / CON**(NTAB-1) ≈ h0 / 175
 
 
 def ridders(fun: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, j: int,
-            h0: float) -> tuple[np.ndarray, np.ndarray]:
+            h0: float, even: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Derivative of the vector function ``fun`` with respect to ``x0[j]``.
 
     Parameters
@@ -35,6 +35,11 @@ def ridders(fun: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, j: int,
     h0 : float
         First (largest) step [unit of x0[j]], > 0: a fraction of the length over which
         ``fun`` is smooth.
+    even : bool
+        True where ``fun`` is smooth (C-infinity) at x0: the central difference's error has
+        even powers of h only. False at a point where only the first derivative is
+        continuous (the second jumps): each side is smooth, so the error is a series in all
+        powers of h, and each tableau column removes the next one.
 
     Returns
     -------
@@ -54,13 +59,14 @@ def ridders(fun: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, j: int,
     prev = [central(h)]
     best = prev[0].copy()
     err = np.full(best.shape, np.inf)
+    step = CON * CON if even else CON
     for _ in range(1, NTAB):
         h /= CON
         row = [central(h)]
-        fac = CON * CON
+        fac = step
         for k in range(1, len(prev) + 1):
             row.append((row[k - 1] * fac - prev[k - 1]) / (fac - 1.0))
-            fac *= CON * CON
+            fac *= step
             e = np.maximum(np.abs(row[k] - row[k - 1]), np.abs(row[k] - prev[k - 1]))
             better = e <= err
             err = np.where(better, e, err)
@@ -70,7 +76,7 @@ def ridders(fun: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, j: int,
 
 
 def jacobian(fun: Callable[[np.ndarray], np.ndarray], x0: np.ndarray,
-             h0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+             h0: np.ndarray, even=None) -> tuple[np.ndarray, np.ndarray]:
     """Jacobian ``d fun / d x`` at ``x0`` by :func:`ridders`, one column per variable.
 
     Parameters
@@ -81,11 +87,14 @@ def jacobian(fun: Callable[[np.ndarray], np.ndarray], x0: np.ndarray,
         Point, length n.
     h0 : ndarray
         First step per variable (length n), > 0.
+    even : sequence of bool or None
+        Per variable, see :func:`ridders`; None = all True.
 
     Returns
     -------
     (J, err) : ndarray, ndarray
         Both shape (m, n).
     """
-    cols = [ridders(fun, x0, j, float(h0[j])) for j in range(len(x0))]
+    ev = [True] * len(x0) if even is None else list(even)
+    cols = [ridders(fun, x0, j, float(h0[j]), ev[j]) for j in range(len(x0))]
     return (np.column_stack([c[0] for c in cols]), np.column_stack([c[1] for c in cols]))

@@ -15,6 +15,9 @@ def linear_matrices(plant: Plant, op: OperatingPoint) -> dict:
     """A, B, C, D [SI] and their error estimates at ``op`` (see :mod:`.jacobian`)."""
     z0, w0 = op.z, op.w
     zs, ws = plant.smooth_scales(z0, w0)
+    ixs = plant.index("xs")
+    even = [True] * (len(z0) + len(w0))
+    even[ixs] = not plant.xs_step(float(z0[ixs]))[1]
     n = len(z0)
     x0 = np.concatenate([z0, w0])
     h0 = H0_FRACTION * np.concatenate([zs, ws])
@@ -25,8 +28,8 @@ def linear_matrices(plant: Plant, op: OperatingPoint) -> dict:
     def hz(xw):
         return plant.h(xw[:n], xw[n:])
 
-    jf, ef = jacobian(fz, x0, h0)
-    jh, eh = jacobian(hz, x0, h0)
+    jf, ef = jacobian(fz, x0, h0, even)
+    jh, eh = jacobian(hz, x0, h0, even)
     return {"A": jf[:, :n], "B": jf[:, n:], "C": jh[:, :n], "D": jh[:, n:],
             "err": {"A": ef[:, :n], "B": ef[:, n:], "C": eh[:, :n], "D": eh[:, n:]}}
 
@@ -67,7 +70,7 @@ def linearize(drive, *, model: str = "fundamental", xs=None, v=None, x=None, u=N
     -----
     The matrices are the Jacobians of the simulator's own compiled right-hand side
     (:mod:`hydrodrive.linear._model`) by Richardson-extrapolated central differences
-    (:mod:`hydrodrive.linear.jacobian`; measured error ≤ 1e-12 relative per entry in
+    (:mod:`hydrodrive.linear.jacobian`; measured error ≤ 4e-11 relative per entry in
     ``tests/test_linear_jacobian.py``, see docs/linear.md).
 
     Friction is linearised as it is implemented: the Coulomb force's sign is the smooth

@@ -46,6 +46,7 @@ def test_overlapped_valve_with_clearance_has_a_null():
 @pytest.mark.parametrize("kw, field", [
     ({"xs": 3e-4}, "xs"), ({"u": 20.0}, "u"), ({"v": 0.5}, "v"), ({"x": 0.26}, "x"),
     ({"v": 0.01, "xs": 1e-5}, "v"), ({"model": "linear"}, "model"), ({"x": "mid"}, "x"),
+    ({"x": 0.0}, "x"),
 ])
 def test_bad_operating_points(kw, field):
     with pytest.raises(ParameterError) as e:

@@ -268,7 +268,11 @@ class Plant:
             elif name == "vs":
                 zs[i] = c.spool_stroke * 100.0
             elif name == "x":
-                zs[i] = max(min(val, c.stroke - val), 1e-3 * c.stroke)
+                zs[i] = min(val, c.stroke - val, 0.5 * c.stroke)
+                if zs[i] <= 1e-6 * c.stroke:
+                    raise ParameterError(
+                        "x", float(val), f"must be inside the stroke (0, {c.stroke:g}) to "
+                        "linearise: at an end the end stop's contact force has a corner", "m")
             elif name == "v":
                 zs[i] = c.v_smooth + abs(val)
             else:

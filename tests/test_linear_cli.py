@@ -76,3 +76,14 @@ def test_bad_input_exit_2(scenario, tmp_path, capsys, args, field):
     assert code == 2
     assert err.startswith(f"error: {field}") or f"error: {field} " in err, err
     assert "Traceback" not in err
+
+
+def test_bode_fast_operating_point_needs_a_higher_fmin(scenario, tmp_path, capsys):
+    png = tmp_path / "b.png"
+    args = ["bode", str(scenario), "--at", "v=90 mm/s", "--measure", "--points", "2",
+            "-o", str(png)]
+    code, _, err = _run(args, capsys)
+    assert code == 2 and "error: frequencies" in err and not png.exists()
+    code, out, err = _run([*args, "--fmin", "4 Hz"], capsys)
+    assert code in (0, None), err
+    assert png.exists() and "sim/lin [dB]" in out

@@ -92,3 +92,14 @@ def test_bad_input(kw, field):
     with pytest.raises(ParameterError) as e:
         frequency_response(hd.presets.moog76_102(), **args)
     assert e.value.field == field
+
+
+def test_force_input_to_load_pressure():
+    """Input ``force`` [N], output ``pl`` [Pa], extending at 30 mm/s."""
+    d = hd.presets.moog76_102()
+    fr = frequency_response(d, input="force", output="pl", amplitude=20.0,
+                            frequencies=[3.0, 20.0], operating_point={"v": 0.03})
+    sys = linearize(d, point=fr.operating_point)
+    H = np.array([complex(sys(2j * np.pi * f)[4, 1]) for f in fr.frequency])
+    assert np.all(np.abs(20 * np.log10(fr.magnitude / np.abs(H))) <= 0.5)
+    assert np.all(np.abs(np.degrees(np.angle(fr.response / H))) <= 3.0)

@@ -162,6 +162,9 @@ def bode(
         "[default: 1 mV, or 2 % of the operating voltage if larger; 10 N].",
         show_default=False)] = None,
     points: Annotated[int, typer.Option("--points", help="Measured frequencies.")] = 12,
+    fmin: Annotated[str, typer.Option(
+        "--fmin", help="Lowest measured frequency (the highest is 0.8·ω_h/2π); raise it when "
+        "a moving operating point would run out of stroke.")] = "1 Hz",
     sets: Annotated[list[str] | None, typer.Option(
         "--set", help=_SET_HELP, show_default=False)] = None,
     out: Annotated[Path, typer.Option("-o", "--output-file", help="Figure (PNG).")]
@@ -198,6 +201,10 @@ def bode(
     fh = wh / (2 * np.pi)
     freqs = np.geomspace(min(1.0, fh / 100), 3 * fh, 400)
     measured = None
+    f_lo = parse_quantity(fmin, "Hz", "--fmin")
+    if not 0.0 < f_lo < 0.8 * fh:
+        raise ParameterError("--fmin", fmin, f"must be > 0 and below 0.8·ω_h/2π = "
+                             f"{0.8 * fh:.4g} Hz", "Hz")
     if measure:
         if amplitude is None:
             amp = max(1e-3, 0.02 * abs(op.u)) if input == "u" else 10.0
@@ -206,7 +213,7 @@ def bode(
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ModelValidityWarning)
             measured = frequency_response(drive, input=input, output=output, amplitude=amp,
-                                          frequencies=np.geomspace(1.0, 0.8 * fh, points),
+                                          frequencies=np.geomspace(f_lo, 0.8 * fh, points),
                                           operating_point=op, model=model)
     title = (f"{scenario.name}: {model} model at v = {op.v * 1e3:.3g} mm/s, "
              f"x = {op.x * 1e3:.4g} mm")

@@ -239,10 +239,11 @@ def operating_point(drive, *, model: str = "fundamental", xs=None, v=None, u=Non
         xs = _spool_for(s, vop)
     pr = s.pressures(xs, vop)
     if s.clipped:
-        raise ParameterError("v" if v is not None else "xs", v if v is not None else xs,
-                             "no steady motion: a chamber pressure would leave "
-                             f"[{c.p_cav:g}, {s.bounds[0][1]:g}] Pa at this load", "m/s"
-                             if v is not None else "m")
+        name = given[0] if given else "v"
+        value, unit = {"xs": (xs, "m"), "u": (u, "V"), "v": (vop, "m/s")}[name]
+        lo, hi = s.bounds[0]
+        raise ParameterError(name, value, "no steady motion there: a chamber pressure would "
+                             f"have to leave [{lo:g}, {hi:g}] Pa at this load", unit)
     z = s.state(xs, vop, pr)
     w = s.w(xs)
     out = plant.h(z, w)

@@ -70,3 +70,12 @@ def test_spool_on_a_port_corner_is_refused():
     assert e.value.field == "xs" and "corner" in str(e.value)
     sys = linearize(d.replace(**{"ports.radial_clearance": 2.5e-6}), xs=d.ports.underlap)
     assert np.all(np.isfinite(sys.A))
+
+
+@pytest.mark.parametrize("force", [-5000.0, 9000.0])
+def test_a_load_that_would_cavitate_a_chamber_is_refused(force):
+    """−5000 N overruns the open valve (P1 would fall below p_cav); 9000 N exceeds the stall
+    force Ps·A1 = 8000 N and drives the piston back (P2 would fall below p_cav)."""
+    with pytest.raises(ParameterError) as e:
+        operating_point(hd.presets.moog76_102(), xs=1e-4, force=force)
+    assert e.value.field == "xs" and "cavitation" in str(e.value)

@@ -242,8 +242,10 @@ def operating_point(drive, *, model: str = "fundamental", xs=None, v=None, u=Non
         name = given[0] if given else "v"
         value, unit = {"xs": (xs, "m"), "u": (u, "V"), "v": (vop, "m/s")}[name]
         lo, hi = s.bounds[0]
-        raise ParameterError(name, value, "no steady motion there: a chamber pressure would "
-                             f"have to leave [{lo:g}, {hi:g}] Pa at this load", unit)
+        raise ParameterError(name, value, "no steady motion there at this load: a chamber "
+                             f"pressure would have to fall below the cavitation pressure {lo:g} "
+                             f"Pa or rise above {hi:g} Pa (the load overruns or stalls the "
+                             "drive)", unit)
     z = s.state(xs, vop, pr)
     w = s.w(xs)
     out = plant.h(z, w)

@@ -134,6 +134,9 @@ def linearize(
     e(f"states {', '.join(sys.state_labels)}; inputs u [V], force [N]")
     e("poles:")
     for p in poles:
+        if p["hz"] is not None and p["hz"] < 1e-9:
+            e("  0 rad/s   (the piston position: ẋ = v)")
+            continue
         zeta = "" if p["zeta"] is None else f"  ζ = {p['zeta']:.3g}"
         e(f"  {p['re']:.6g} {p['im']:+.6g}j rad/s   |{p['hz']:.4g} Hz|{zeta}")
     e("zeros of u → v:" + ("" if zeros else " none"))

@@ -103,3 +103,18 @@ def test_force_input_to_load_pressure():
     H = np.array([complex(sys(2j * np.pi * f)[4, 1]) for f in fr.frequency])
     assert np.all(np.abs(20 * np.log10(fr.magnitude / np.abs(H))) <= 0.5)
     assert np.all(np.abs(np.degrees(np.angle(fr.response / H))) <= 3.0)
+
+
+@pytest.mark.slow
+def test_generalised_model_with_the_x_rate_term():
+    """The X-rate compressibility term (docs/models.md) moves ∂ṖLE/∂xs and ∂ṖLE/∂u; the
+    linear model of that RHS still matches its simulation at the null."""
+    d = hd.presets.moog76_102()
+    fr = frequency_response(d, amplitude=1e-3, frequencies=[2.0, 10.0, 30.0],
+                            model="generalised", x_rate=True)
+    sys = linearize(d, model="generalised", x_rate=True, point=fr.operating_point)
+    plain = linearize(d, model="generalised", point=fr.operating_point)
+    assert abs(sys.A[-1, 0] / plain.A[-1, 0] - 1) > 0.5
+    H = np.array([complex(sys(2j * np.pi * f)[1, 0]) for f in fr.frequency])
+    assert np.all(np.abs(20 * np.log10(fr.magnitude / np.abs(H))) <= 0.5)
+    assert np.all(np.abs(np.degrees(np.angle(fr.response / H))) <= 3.0)

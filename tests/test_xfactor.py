@@ -29,7 +29,8 @@ def test_top_level_name_is_the_same_function():
 
 
 def test_method_codes_contract():
-    assert METHOD_CODES == {"exact": 0, "quartic": 1, "quartic-exact": 2, "numerical": 3}
+    assert METHOD_CODES == {"exact": 0, "quartic": 1, "quartic-exact": 2, "numerical": 3,
+                            "quartic-polished": 4}
     assert METHODS == tuple(METHOD_CODES)
 
 

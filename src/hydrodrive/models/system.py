@@ -11,6 +11,7 @@ from hydrodrive.errors import ParameterError
 from hydrodrive.models import layout as L
 from hydrodrive.params import Drive
 from hydrodrive.physics.actuator import chamber_pressures
+from hydrodrive.xfactor.core import check_method
 from hydrodrive.xfactor.kernels import METHOD_CODES, x_by_method
 
 MODELS = tuple(L.MODELS)
@@ -140,6 +141,7 @@ def build(drive: Drive, command, *, model: str = "generalised", x_factor: str = 
         raise ParameterError("model", model, f"must be one of {', '.join(L.MODELS)}")
     if x_factor not in METHOD_CODES:
         raise ParameterError("x_factor", x_factor, f"must be one of {', '.join(METHOD_CODES)}")
+    check_method(x_factor, drive.gamma if model == "generalised" else None, refuse=True)
     v, po, fl, cy, lo, su = (drive.valve, drive.ports, drive.fluid, drive.cylinder,
                              drive.load, drive.supply)
     P = np.zeros(L.N_P)

@@ -3,20 +3,24 @@
 Public API
 ----------
 x_factor(av1, av2, gamma, method="exact")
-    Vectorised X [-] (exact closed form, the paper's quartic, quartic with the exact switch,
-    compiled numerical solve of eq 25).
+    Vectorised X [-] (exact closed form, the paper's quartic in float64 and Newton-polished,
+    quartic with the exact switch, compiled numerical solve of eq 25).
+check_method(method, gamma, refuse=False), VALID_GAMMA
+    The γ range each method is valid for; a warning (or, for the simulator, an error)
+    outside it.
 quartic_roots(av1, av2, gamma), root_switch(gamma), eq48_share(gamma)
-    The paper's quartic route (eqs 40-45, 48) and the exact switch point (SPEC §4.4).
+    The paper's quartic route (eqs 40-45, 48) and the exact switch point (docs/xfactor.md).
 table1(...), table2(), fig11_data(...)
     The paper's Table 1, Table 2 and Fig 11 recomputed beside the published numbers.
 
 Compiled kernels for numba code (plain float64 in/out, no validation):
-``x_exact, x_quartic, x_quartic_exact, x_numerical, x_by_method`` and ``METHOD_CODES``.
+``x_exact, x_quartic, x_quartic_polished, x_quartic_exact, x_numerical, x_by_method``
+and ``METHOD_CODES``.
 """
 
 from __future__ import annotations
 
-from hydrodrive.xfactor.core import METHODS, x_factor
+from hydrodrive.xfactor.core import METHODS, VALID_GAMMA, check_method, x_factor
 from hydrodrive.xfactor.kernels import (
     METHOD_CODES,
     NUMERICAL_RTOL,
@@ -27,6 +31,7 @@ from hydrodrive.xfactor.kernels import (
     x_numerical,
     x_quartic,
     x_quartic_exact,
+    x_quartic_polished,
 )
 from hydrodrive.xfactor.quartic import RootSwitch, eq48_share, quartic_roots, root_switch
 from hydrodrive.xfactor.tables import fig11_data, table1, table2
@@ -36,6 +41,8 @@ __all__ = [
     "METHOD_CODES",
     "NUMERICAL_RTOL",
     "RootSwitch",
+    "VALID_GAMMA",
+    "check_method",
     "eq25_residual",
     "eq48_share",
     "ferrari_roots",
@@ -50,4 +57,5 @@ __all__ = [
     "x_numerical",
     "x_quartic",
     "x_quartic_exact",
+    "x_quartic_polished",
 ]

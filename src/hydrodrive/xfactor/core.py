@@ -2,14 +2,97 @@
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
 
-from hydrodrive.errors import ParameterError
+from hydrodrive.errors import ModelValidityWarning, ParameterError
 from hydrodrive.xfactor.kernels import METHOD_CODES, UFUNCS, exact_fill, x_exact
 
 METHODS = tuple(METHOD_CODES)
+
+#: Area ratios γ = A1/A2 [-] over which each method is valid (measured; docs/xfactor.md):
+#: "exact" and "numerical": where the tests prove them against a 40-digit solve of eq 25
+#: (<= 4e-15 relative); "quartic-exact": the float64 Ferrari formula rounds to <= 7e-7
+#: relative for |xs/u| <= 0.9 (1e-6 at γ = 5, 3e-5 at 10, 2e-3 at 90; within 1 % of the
+#: underlap's ends it is off by up to 2e-3 at every γ); "quartic" and "quartic-polished":
+#: the range of Table 2, to which eq 48 was fitted (outside it the fit's switch is off by
+#: up to 0.89 relative in X at γ = 1.1, 3.4e-2 at γ = 5; above γ = 6.1 it takes root X1
+#: over the whole underlap).
+VALID_GAMMA: dict[str, tuple[float, float]] = {
+    "exact": (0.05, 50.0),
+    "numerical": (0.05, 50.0),
+    "quartic-exact": (0.5, 4.0),
+    "quartic": (1.5, 4.0),
+    "quartic-polished": (1.5, 4.0),
+}
+#: Methods whose results outside VALID_GAMMA are known to be wrong (not merely untested):
+#: a simulation refuses them there (see :func:`check_method`).
+_KNOWN_WRONG_OUTSIDE = ("quartic", "quartic-exact", "quartic-polished")
+
+
+def check_method(method: Any, gamma: Any = None, *, refuse: bool = False) -> str:
+    """Check an X method name and the area ratio it is used at; return the method.
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`METHODS`.
+    gamma : float, array_like or None
+        Area ratio(s) A1/A2 [-] the method will be used at; None checks the name only.
+    refuse : bool
+        Raise instead of warning when a quartic method is used outside its valid range
+        (the simulator sets it: outside the range the quartic's X is off by up to 9 % and
+        the integrator can stall on its rounding noise).
+
+    Returns
+    -------
+    str
+        ``method``.
+
+    Raises
+    ------
+    ParameterError
+        If ``method`` is unknown, or (with ``refuse``) a quartic method is used at a γ
+        outside :data:`VALID_GAMMA`.
+
+    Warns
+    -----
+    ModelValidityWarning
+        If γ lies outside the method's valid range and the call is not refused: the value
+        is then untested ("exact", "numerical") or known to be inaccurate (the quartics).
+
+    Examples
+    --------
+    >>> check_method("quartic", 11.43 / 5.8)
+    'quartic'
+    >>> check_method("quartic", 10.4, refuse=True)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    hydrodrive.errors.ParameterError: x_factor = 'quartic': is valid for ... use "exact"
+    """
+    if not isinstance(method, str) or method not in METHOD_CODES:
+        raise ParameterError("x_factor", method, "must be one of " + ", ".join(METHODS))
+    if gamma is None:
+        return method
+    g = np.asarray(gamma, dtype=np.float64)
+    lo, hi = VALID_GAMMA[method]
+    bad = ~((g >= lo) & (g <= hi))
+    if not bad.any():
+        return method
+    g_bad = float(g[bad].flat[0])
+    why = {"quartic-exact": "where the float64 quartic rounds to <= 7e-7",
+           "quartic": "the range eq 48 was fitted to",
+           "quartic-polished": "the range eq 48 was fitted to"}.get(
+               method, "where the tests prove it against a 40-digit solve")
+    allowed = (f"is valid for gamma = A1/A2 in [{lo:g}, {hi:g}] ({why}), not at gamma = "
+               f"{g_bad:.6g}")
+    if refuse and method in _KNOWN_WRONG_OUTSIDE:
+        raise ParameterError("x_factor", method, allowed + '; use "exact"')
+    warnings.warn(f"x_factor = {method!r} {allowed}: the X values may be inaccurate "
+                  "(docs/xfactor.md)", ModelValidityWarning, stacklevel=2)
+    return method
 
 
 def _first_bad(arr: np.ndarray, ok: np.ndarray) -> float:
@@ -49,11 +132,15 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
         Opening of the ports A→T and P→B [m^2], >= 0.
     gamma : float or array_like
         Area ratio A1/A2 [-], > 0 (γ < 1 is supported: X then lies in [γ², 1]).
-    method : {"exact", "quartic", "quartic-exact", "numerical"}
-        ``"exact"``: closed form (SPEC §4.3), the default; ``"quartic"``: the paper's
-        Ferrari roots of eq 42 chosen by the eq 48 fit (keeps the paper's mis-selection
-        band); ``"quartic-exact"``: Ferrari roots chosen at the exact switch r = 1/√γ;
-        ``"numerical"``: compiled Brent solve of eq 25 (rtol 4·eps on the bracket).
+    method : {"exact", "quartic", "quartic-polished", "quartic-exact", "numerical"}
+        ``"exact"``: closed form (docs/xfactor.md), the default; ``"quartic"``: the
+        paper's Ferrari roots of eq 42 chosen by the eq 48 fit, in float64 (keeps the
+        paper's mis-selection band and the quartic's rounding, up to 2e-3 near |xs| -> u);
+        ``"quartic-polished"``: the same root Newton-polished on its factor of eq 40 (the
+        paper's method without the rounding: only the band remains); ``"quartic-exact"``:
+        Ferrari roots chosen at the exact switch r = 1/√γ; ``"numerical"``: compiled Brent
+        solve of eq 25 (rtol 4·eps on the bracket). Valid area ratios per method:
+        :data:`VALID_GAMMA` (outside, a ModelValidityWarning; see :func:`check_method`).
 
     Returns
     -------
@@ -65,6 +152,11 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
     ParameterError
         If av1 or av2 is negative, infinite or NaN, gamma is <= 0, infinite or NaN, or the
         method is unknown.
+
+    Warns
+    -----
+    ModelValidityWarning
+        If a method other than "exact" is used outside its range :data:`VALID_GAMMA`.
 
     Notes
     -----
@@ -86,6 +178,8 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
         ufunc = UFUNCS[method]
     except (KeyError, TypeError):
         raise ParameterError("method", method, "must be one of " + ", ".join(METHODS)) from None
+    if method != "exact":
+        check_method(method, check_gamma(gamma))
     if method == "exact":
         fast = _exact_fast(av1, av2, gamma)
         if fast is not None:

@@ -25,7 +25,10 @@ import math
 
 import numba
 
-METHOD_CODES = {"exact": 0, "quartic": 1, "quartic-exact": 2, "numerical": 3}
+from hydrodrive.xfactor.paper import EQ48_COEFFICIENTS
+
+METHOD_CODES = {"exact": 0, "quartic": 1, "quartic-exact": 2, "numerical": 3,
+                "quartic-polished": 4}
 
 #: Relative bracket tolerance of the compiled Brent solve of eq 25 (4 machine epsilons).
 NUMERICAL_RTOL = 4.0 * 2.220446049250313e-16
@@ -209,10 +212,13 @@ def ferrari_roots(r: float, gamma: float):
     return x1, x2, x3, x4
 
 
+_C3, _C2, _C1, _C0 = EQ48_COEFFICIENTS  # numba freezes module globals at compile time
+
+
 @numba.njit(cache=True)
 def eq48_share_kernel(gamma: float) -> float:
     """The paper's fitted share of the underlap on root X1 (eq 48) [-]."""
-    return ((0.00999 * gamma - 0.09352) * gamma + 0.3228) * gamma + 0.2328
+    return ((_C3 * gamma + _C2) * gamma + _C1) * gamma + _C0
 
 
 @numba.njit(cache=True)
@@ -266,6 +272,93 @@ def x_quartic_exact(av1: float, av2: float, gamma: float) -> float:
     """
     t = math.sqrt(gamma)
     return _quartic_pick(av1, av2, gamma, -(t - 1.0) / (t + 1.0))
+
+
+@numba.njit(cache=True)
+def quartic_factor(x: float, w1: float, w2: float, gamma: float, flip: bool):
+    """One factor of the quartic eq 40 and its derivative d/dX, at X = ``x``.
+
+    Squaring eq 25 three times (eqs 28-39) multiplies it by its seven sign variants, so
+    eq 40's left side is, up to a positive constant, the product over the signs of::
+
+        w1·√(k-X) ± √X·w2 ± γ·w1·√(γX) ± γ·w2·√(k-γX)          (k = 1 + γ³)
+
+    Each factor is a sum of four square roots and is evaluated without the cancellation
+    of eq 40's expanded coefficients. ``flip = False`` is eq 25 itself (signs -, -, +:
+    the physical X); ``flip = True`` is eq 25 with its right side negated (signs -, +, -):
+    the root the eq 48 rule takes between s* and s_48 (checked in the tests against the
+    Ferrari formula evaluated with 50 digits). (w1, w2) = (av1, av2)/max(av1, av2).
+    Returns (f, df/dX) [-].
+    """
+    k = 1.0 + gamma**3
+    a = math.sqrt(max(k - x, 0.0))
+    b = math.sqrt(max(x, 1e-300))
+    c = math.sqrt(max(gamma * x, 1e-300))
+    d = math.sqrt(max(k - gamma * x, 0.0))
+    sg = -1.0 if flip else 1.0
+    f = w1 * a - w2 * b - sg * gamma * (w1 * c - w2 * d)
+    da = -0.5 / a if a > 0.0 else -math.inf
+    dd = -0.5 * gamma / d if d > 0.0 else -math.inf
+    df = w1 * da - w2 * 0.5 / b - sg * gamma * (w1 * 0.5 * gamma / c - w2 * dd)
+    return f, df
+
+
+#: Newton steps of the polish (it converges in 1-3 from the Ferrari root; more never hurt).
+POLISH_STEPS = 6
+
+
+@numba.njit(cache=True)
+def x_quartic_polished(av1: float, av2: float, gamma: float) -> float:
+    """The paper's route without its rounding: eq 48's root of eq 40, Newton-polished.
+
+    The Ferrari root that :func:`x_quartic` takes (eq 43, chosen by the eq 48 fit) is
+    refined by Newton steps on the factor of eq 40 it is a root of (:func:`quartic_factor`:
+    eq 25 where the eq 48 rule and the exact switch agree, eq 25 with its right side
+    negated in the band between them). The result is the root the paper's formula means,
+    to float64 precision: it differs from the exact X only in the eq 48 band (the root
+    choice), while :func:`x_quartic` differs also by the rounding of the expanded quartic
+    (up to ~2e-3 relative near the underlap's ends |s| -> 1, where its four roots cluster).
+    Ends and γ within 1e-8 of 1 as :func:`x_quartic`.
+    """
+    if av1 == 0.0 and av2 == 0.0:  # the limit r = 1 (module docstring)
+        av1 = 1.0
+        av2 = 1.0
+    x0 = x_quartic(av1, av2, gamma)
+    if abs(gamma - 1.0) < 1e-8 or av1 == 0.0 or av2 == 0.0:
+        return x0
+    lo = min(1.0, gamma * gamma)
+    hi = max(1.0, gamma * gamma)
+    t = math.sqrt(gamma)
+    s = (av1 - av2) / (av1 + av2)
+    s_star = -(t - 1.0) / (t + 1.0)
+    s_48 = 1.0 - 2.0 * eq48_share_kernel(gamma)
+    flip = (s < s_star) != (s < s_48)  # inside the band: eq 48 took the other root
+    if not flip:
+        # the physical root: eq 25's unique root in [lo, hi]; Newton from the Ferrari value
+        # is safeguarded by falling back to the bracketed solve when it leaves the bracket
+        w1 = av1 / max(av1, av2)
+        w2 = av2 / max(av1, av2)
+        x = x0
+        for _ in range(POLISH_STEPS):
+            f, df = quartic_factor(x, w1, w2, gamma, False)
+            if df == 0.0 or not math.isfinite(df):
+                break
+            x = x - f / df
+        if math.isfinite(x) and lo <= x <= hi:
+            return x
+        return x_numerical(av1, av2, gamma)
+    w1 = av1 / max(av1, av2)
+    w2 = av2 / max(av1, av2)
+    x = x0
+    for _ in range(POLISH_STEPS):
+        f, df = quartic_factor(x, w1, w2, gamma, True)
+        if df == 0.0 or not math.isfinite(df):
+            break
+        xn = x - f / df
+        if not math.isfinite(xn):
+            break
+        x = xn
+    return x
 
 
 @numba.njit(cache=True)
@@ -368,6 +461,8 @@ def x_by_method(av1: float, av2: float, gamma: float, method_code: int) -> float
         return x_quartic(av1, av2, gamma)
     if method_code == 2:
         return x_quartic_exact(av1, av2, gamma)
+    if method_code == 4:
+        return x_quartic_polished(av1, av2, gamma)
     return x_numerical(av1, av2, gamma)
 
 
@@ -399,9 +494,15 @@ def numerical_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
     return x_numerical(av1, av2, gamma)
 
 
+@numba.vectorize(cache=True)
+def quartic_polished_ufunc(av1, av2, gamma):  # pragma: no cover - compiled
+    return x_quartic_polished(av1, av2, gamma)
+
+
 UFUNCS = {
     "exact": exact_ufunc,
     "quartic": quartic_ufunc,
     "quartic-exact": quartic_exact_ufunc,
     "numerical": numerical_ufunc,
+    "quartic-polished": quartic_polished_ufunc,
 }

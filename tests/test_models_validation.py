@@ -71,7 +71,7 @@ def test_generalised_vs_fundamental_square_wave_transients():
 
 
 def _x_rate_pair(drive, x0):
-    case = cases.null_crossing(drive)
+    case = cases.null_crossing(drive, hold=0.005)  # the 5-ms hold these numbers were measured with
     kw = dict(x0=x0, rtol=1e-10, output_dt=1e-5)
     r0 = hd.simulate(drive, case.command, case.t_end, **kw)
     r1 = hd.simulate(drive, case.command, case.t_end, x_rate=True, **kw)

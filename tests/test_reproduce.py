@@ -20,10 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hydrodrive import paper as cases
 from hydrodrive import xfactor
-from hydrodrive.bench.sim import ROW_KEYS
 from hydrodrive.cli import main
-from hydrodrive.reproduce import cases
 from hydrodrive.reproduce import compute as C
 from hydrodrive.reproduce.report import FIGURES, REPORT_ID, build_report
 from hydrodrive.simulation import simulate
@@ -223,7 +222,8 @@ def test_fig18_numerical_and_exact_coincide_as_recomputed(report) -> None:
     ex, num = (simulate(case.drive, case.command, case.t_end, x_factor=m,
                         output_dt=n["output_dt_s"]) for m in ("exact", "numerical"))
     d1 = float(np.max(np.abs(num.p1 - ex.p1))) / 1e5
-    assert d1 == pytest.approx(n["max_abs_p1_numerical_minus_exact_bar"], rel=1e-9, abs=1e-15)
+    assert d1 == pytest.approx(n["differences"]["numerical"]["max_p1_bar"], rel=1e-9,
+                               abs=1e-15)
     assert d1 < 1e-6  # bar: the two X methods coincide
     assert float(np.mean(np.abs(ex.xs) < case.drive.ports.underlap)) == 1.0
 
@@ -243,20 +243,77 @@ def test_table3_rows(report, html_doc) -> None:
     t3 = report["data"]["table3"]
     rows = t3["rows"]
     assert {r["case"] for r in rows} == {"square", "sawtooth", "underlap-sine"}
+    # every X method of the paper side by side: numerical, quartic + eq 48, exact
+    assert {r["variant"] for r in rows} == {
+        "generalised-numerical", "generalised-quartic", "generalised-quartic-polished",
+        "generalised-exact", "fundamental"}
     text, _ = html_doc
     for r in rows:
-        assert set(r) == set(ROW_KEYS)
-        assert r["wall_s"] > 0 and r["call_s"] > 0 and r["realtime_factor"] > 0
+        assert 0 < r["wall_s"] <= r["wall_median_s"] <= r["wall_worst_s"]
+        assert r["spread"] == pytest.approx(r["wall_worst_s"] / r["wall_s"])
         assert r["repeats"] == 1
         assert format(r["wall_s"] * 1e3, ".3f") in text
-        if r["variant"] in ("generalised-exact", "generalised-numerical"):
-            paper = cases.PAPER_TABLE3[r["case"]]
-            assert r["paper_s"] == (paper[1] if r["x_factor"] == "exact" else paper[0])
     for s in t3["summary"]:
-        assert s["ratio_numerical_exact"] == pytest.approx(s["numerical_s"] / s["exact_s"])
-        pn, pe = cases.PAPER_TABLE3[s["case"]]
-        assert s["paper_ratio_numerical_exact"] == pytest.approx(pn / pe)
+        assert s["ratio_numerical_quartic"] == pytest.approx(s["numerical_s"] / s["quartic_s"])
+        pn, pa = cases.PAPER_TABLE3[s["case"]]
+        assert s["paper_ratio_numerical_analytical"] == pytest.approx(pn / pa)
+        assert "speedup_vs_paper_exact" not in s
+    # the cross-machine column is gone, and the report says why
+    assert "paper's analytical / now exact" not in text
+    assert "not divided into a speed-up" in text
     assert report["data"]["machine"]["platform"] in text
+
+
+@pytest.mark.slow
+def test_reconstructions_are_listed(report, html_doc) -> None:
+    text, _ = html_doc
+    by = {c["name"]: c for c in report["data"]["cases"]}
+    assert set(by) == {"square", "sawtooth", "underlap-sine", "velocity-90", "null-crossing"}
+    assert "2.31 %" in by["sawtooth"]["from_paper"]
+    assert "frequency 1 Hz" in by["sawtooth"]["reconstructed"]
+    assert "tolerances" in " ".join(report["data"]["not_given"])
+    assert "reconstructed here" in text
+
+
+@pytest.mark.slow
+def test_paper_method_is_simulated_beside_the_exact(report) -> None:
+    # the paper's quartic + eq 48 on the underlap sine: final position 0.69 µm and P2 up to
+    # 0.36 bar from the exact X, almost all of it the root choice of the eq 48 band
+    d = report["data"]["figures"]["fig18"]["numbers"]["differences"]
+    assert round(d["quartic"]["final_x_um"], 2) == 0.69
+    assert round(d["quartic"]["max_p2_bar"], 2) == 0.36
+    assert round(d["root_choice"]["max_p2_bar"], 2) == 0.36
+    assert d["numerical"]["max_p2_bar"] < 1e-6
+    cap = report["data"]["figures"]["fig18"]["caption"]
+    assert "root choice" in cap and "rounding" in cap
+
+
+@pytest.mark.slow
+def test_fig11_band_is_sampled_and_both_errors_stated(report) -> None:
+    f = report["data"]["figures"]["fig11"]
+    n = f["numbers"]
+    assert n["grid_points_in_band"] == 0 and n["band_points"] >= 1000
+    assert round(n["max_abs_band_error"], 3) == 0.024
+    assert round(n["max_rel_band_error"], 4) == 0.0082
+    assert round(n["max_abs_rounding_on_grid"], 5) == 0.00154
+    assert round(n["s_max_rounding_on_grid"], 3) == -0.990
+    assert "2.4e-02 absolute (8.2e-03 relative)" in f["caption"]
+    assert "is rounding, not root choice" in f["caption"]
+
+
+@pytest.mark.slow
+def test_fig14_creep_is_settled(report) -> None:
+    n = report["data"]["figures"]["fig14"]["numbers"]
+    g, f = n["generalised"]["creep_velocity_mm_s"], n["fundamental"]["creep_velocity_mm_s"]
+    assert round(g, 3) == 0.944 and round(f, 3) == 0.919
+    assert round(100 * (g / f - 1), 1) == 2.7
+    # the early window of the old report was still settling (0.76 mm/s, ~24 % apart)
+    assert n["fundamental"]["creep_velocity_early_mm_s"] < 0.85 * f
+    case = cases.velocity_90(volts=n["volts"])
+    res = simulate(case.drive, case.command, case.t_end, model="fundamental",
+                   output_dt=n["output_dt_s"])
+    late = C.steady_velocity(res, (2.5, 3.0))
+    assert abs(late * 1e3 - f) < 1e-3 * f  # settled: the window before agrees to 0.1 %
 
 
 # --------------------------------------------------------------------- --force etc.
@@ -387,10 +444,11 @@ def test_failed_write_leaves_the_old_report(tmp_path, monkeypatch) -> None:
 
 def _fake_table3(repeats, progress=None):
     """A quick stand-in for Table 3 in the write-failure test (nothing is timed there)."""
-    from hydrodrive.bench.sim import machine
+    from hydrodrive.timing import machine
 
     return {"rows": [], "summary": [], "machine": machine(),
-            "numbers": {"repeats": repeats, "rtol": 1e-6, "reference_rtol": 1e-11}}
+            "numbers": {"repeats": repeats, "rtol": 1e-6, "min_spread": 1.0,
+                        "max_spread": 1.0, "median_spread": 1.0}}
 
 
 def test_steady_velocity_window() -> None:
@@ -419,3 +477,44 @@ def test_paper_cases_stay_valid_in_the_generalised_model(make, x_method) -> None
         r = simulate(case.drive, case.command, case.t_end, x_factor=x_method)
     assert r.meta["warnings"] == []
     assert min(r.p1.min(), r.p2.min()) > case.drive.fluid.p_cav
+
+
+# ------------------------------------------------------------------ figure details
+@pytest.fixture(scope="module")
+def fig14_data() -> dict:
+    return C.compute_fig14_15()
+
+
+def test_fig15_p1_and_p2_have_their_own_colours_and_legend_entries(fig14_data) -> None:
+    from hydrodrive.reproduce import figures
+
+    fig = figures.fig15(fig14_data)
+    ax = fig.axes[0]
+    colour = {ln.get_label(): ln.get_color() for ln in ax.get_lines()}
+    for model in ("generalised (exact X)", "fundamental"):
+        assert f"P1 {model}" in colour and f"P2 {model}" in colour
+        assert colour[f"P1 {model}"] != colour[f"P2 {model}"]
+    labels = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
+    assert {"P1 generalised (exact X)", "P2 generalised (exact X)", "P1 fundamental",
+            "P2 fundamental"} <= set(labels)
+
+
+def test_fig10_spool_settles_before_the_ramp_and_the_band_is_a_time_span() -> None:
+    from hydrodrive.reproduce import figures
+
+    d = C.compute_fig10()
+    r = d["series"]["results"]["generalised"]
+    case = d["case"]
+    u = case.drive.ports.underlap
+    hold = float(case.command.t[1])
+    before = r.t <= hold
+    # the spool moves from null straight to -3u and is there when the ramp starts (before:
+    # the ramp began while it was still on its way, and it dipped on to -10 µm afterwards)
+    assert np.all(np.diff(r.xs[before]) <= 1e-12)
+    assert abs(r.xs[before][-1] / (-3 * u) - 1) < 1e-3
+    assert r.xs.min() > -3 * u * (1 + 1e-3)
+    fig = figures.fig10(d)
+    twin = fig.axes[-1]  # the spool axis on the right of (b)
+    assert twin.get_ylabel().startswith("spool xs")
+    assert not twin.patches  # no ±u band drawn on the spool axis over the pressures
+    assert len(fig.axes[1].patches) == 1  # the crossing, as a time span on (b)

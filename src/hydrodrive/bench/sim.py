@@ -1,6 +1,6 @@
 """Benchmark of the simulator on the paper's Table 3 cases (timing, not tests).
 
-For each case of :data:`hydrodrive.reproduce.cases.TABLE3_CASES` (square wave, sawtooth with
+For each case of :data:`hydrodrive.paper.TABLE3_CASES` (square wave, sawtooth with
 2.31 % of the spool travel in the underlap, sine inside a 20 % underlap; SPEC §5) and each
 variant:
 
@@ -37,6 +37,8 @@ import time
 from collections.abc import Callable, Iterable
 
 from hydrodrive.errors import ParameterError
+from hydrodrive.paper import PAPER_RATIO, PAPER_TABLE3, TABLE3_CASES
+from hydrodrive.timing import machine  # noqa: F401  (re-exported for the CLI)
 
 TARGET_REALTIME = 2000.0
 """Target real-time factor t_end / wall [-] (issue #3)."""
@@ -47,7 +49,6 @@ REF_RTOL = 1e-11
 REF_CHECK_RTOL = 1e-10
 """Relative tolerance of the second reference that bounds the reference's own error [-]."""
 REF_SOLVER = "rk45"
-PAPER_RATIO = {"square": 5.49 / 1.07, "sawtooth": 8.26 / 1.23, "underlap-sine": 1647.17 / 8.50}
 
 # (variant, model, x_factor, solver is scipy, target row)
 VARIANTS = (
@@ -70,8 +71,6 @@ ROW_KEYS = (
 
 
 def _case_factories(cases) -> list:
-    from hydrodrive.reproduce.cases import TABLE3_CASES
-
     known = {f().name: f for f in TABLE3_CASES}
     if cases is None:
         return [known[n] for n in known]
@@ -152,7 +151,6 @@ def table3(
         errors [m]; None where a figure does not apply, e.g. ``paper_s`` for the
         fundamental model).
     """
-    from hydrodrive.reproduce.cases import PAPER_TABLE3
     from hydrodrive.simulation import SCIPY_METHODS
 
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
@@ -305,45 +303,4 @@ def meets_targets(
         "max_err_final_m": max((r["err_final_m"] for r in checked), default=None),
         "realtime": realtime,
         "error": error,
-    }
-
-
-def machine() -> dict:
-    """The machine and versions a benchmark ran on (platform, CPU model and count, Python,
-    hydrodrive, numba, numpy, scipy)."""
-    import os
-    import platform
-
-    import numba
-    import numpy
-    import scipy
-
-    from hydrodrive import __version__
-
-    try:
-        affinity = len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        affinity = None
-    cpu_model = None
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as fh:
-            for line in fh:
-                if line.lower().startswith("model name"):
-                    cpu_model = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return {
-        "platform": platform.platform(),
-        "machine": platform.machine(),
-        "processor": platform.processor() or None,
-        "cpu_model": cpu_model or platform.processor() or None,
-        "node": platform.node(),
-        "python": platform.python_version(),
-        "cpu_count": os.cpu_count(),
-        "cpu_affinity": affinity,
-        "hydrodrive": __version__,
-        "numba": numba.__version__,
-        "numpy": numpy.__version__,
-        "scipy": scipy.__version__,
     }

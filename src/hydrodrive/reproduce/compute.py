@@ -1,8 +1,8 @@
 """The numbers behind the report: every table and figure of the paper, recomputed now.
 
 Each ``compute_*`` function goes through the public API only (``hydrodrive.xfactor``,
-``hydrodrive.simulation.simulate`` on the cases of :mod:`hydrodrive.reproduce.cases`,
-``hydrodrive.bench.sim.table3``) and returns a dict with two parts:
+``hydrodrive.simulation.simulate`` on the cases of :mod:`hydrodrive.paper`, the timing
+helpers of :mod:`hydrodrive.timing`) and returns a dict with two parts:
 
 ``numbers``
     Plain JSON-able numbers (SI unless the key names another unit), written to
@@ -21,7 +21,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from hydrodrive.reproduce import cases
+from hydrodrive import paper as cases
 
 __all__ = [
     "FIG_OUTPUT_DT",
@@ -40,16 +40,24 @@ __all__ = [
     "velocity_90_volts",
 ]
 
-TARGET_VELOCITY = 0.090
+TARGET_VELOCITY = cases.TARGET_VELOCITY
 """Steady extending velocity of the paper's Figs 14-15 test [m/s]."""
 STEADY_WINDOW = (0.55, 1.05)
 """Window [s] over which the steady velocity is averaged: the second half of the 1 s valve
 step of :func:`hydrodrive.reproduce.cases.velocity_90` (on at 0.05 s, off at 1.05 s)."""
 VOLTS_DECIMALS = 4
 """The tuned valve voltage is rounded to 0.1 mV (a settable value, not a float artefact)."""
-CREEP_WINDOW = (1.3, 1.5)
+CREEP_WINDOW = (3.0, 3.5)
 """Window [s] after the step of the 90 mm/s test (valve back at null) over which the creep
-velocity is averaged: the spool's null is not the hydraulic null (SPEC §4.4)."""
+velocity is averaged: the spool's null is not the hydraulic null (docs/xfactor.md). It ends
+the 3.5 s run, 1.95 s after the valve closed: by then the creep has settled in both models
+(the fundamental model needs ~1 s; :data:`CREEP_EARLY_WINDOW` shows it still settling)."""
+CREEP_EARLY_WINDOW = (1.3, 1.5)
+"""An earlier creep window [s], 0.25-0.45 s after the valve closed (still settling)."""
+X_METHODS = ("numerical", "quartic", "quartic-polished", "exact")
+"""The generalised model's X methods simulated and timed side by side: the paper's
+reference (numerical eq 25), the paper's analytical route (Ferrari + eq 48) in float64 and
+without its rounding (Newton-polished), and the exact closed form."""
 FIG_OUTPUT_DT = 5e-4
 """Output interval [s] of the 2 s runs of Figs 14-18 (a common grid, so that the numerical-X
 and exact-X runs can be compared sample by sample)."""
@@ -109,18 +117,29 @@ def velocity_90_volts(target: float = TARGET_VELOCITY, *, model: str = "generali
 
 # ------------------------------------------------------------------------------ tables
 def compute_table1() -> dict:
-    """Table 1 (X against xs, every method, the paper's fsolve values beside)."""
+    """Table 1 (X against xs, every method, the paper's fsolve values beside), with the
+    quartic's error split into its rounding (float64 vs polished) and its root choice
+    (polished vs exact)."""
     from hydrodrive.xfactor import paper, table1
 
     rows = table1()
     worst = max(r["rel_err_exact"] for r in rows)
     disagree = [r["xs_mm"] for r in rows if r["paper_root"] != r["exact_root"]]
-    q_err = max(abs(r["X_quartic"] - r["X_exact"]) / r["X_exact"] for r in rows)
+
+    def rel(a: str, b: str) -> list[float]:
+        return [abs(r[a] - r[b]) / r[b] for r in rows]
+
+    q_err, rnd, choice = (rel("X_quartic", "X_exact"), rel("X_quartic", "X_quartic-polished"),
+                          rel("X_quartic-polished", "X_exact"))
+    i_rnd = int(np.argmax(rnd))
     return {"rows": rows, "numbers": {
         "gamma": paper.GAMMA, "underlap_m": paper.UNDERLAP,
         "max_rel_err_exact_vs_paper": worst,
         "paper_fsolve_rtol": paper.TABLE1_RTOL,
-        "max_rel_err_quartic_eq48_vs_exact": q_err,
+        "max_rel_err_quartic_eq48_vs_exact": max(q_err),
+        "max_rel_rounding_quartic": rnd[i_rnd],
+        "xs_mm_max_rounding_quartic": rows[i_rnd]["xs_mm"],
+        "max_rel_root_choice_quartic": max(choice),
         "xs_mm_where_paper_root_differs_from_exact_switch": disagree,
     }}
 
@@ -138,48 +157,69 @@ def compute_table2() -> dict:
     }}
 
 
+def _variants() -> list[tuple[str, str, str]]:
+    """(variant, model, X method) of the report's Table 3, in column order."""
+    return [*((f"generalised-{m}", "generalised", m) for m in X_METHODS),
+            ("fundamental", "fundamental", "exact")]
+
+
 def compute_table3(repeats: int, progress: Callable[[int, int, str], None] | None = None
                    ) -> dict:
-    """Table 3 timed now (``hydrodrive.bench.sim.table3``), with the machine."""
-    from hydrodrive.bench.sim import REF_RTOL, machine, table3
+    """Table 3 timed now: every X method of the generalised model and the fundamental model.
 
-    rows = table3(repeats=repeats, progress=progress)
-    summary = []
-    for name in dict.fromkeys(r["case"] for r in rows):
-        by = {r["variant"]: r for r in rows if r["case"] == name}
-        ex, num = by.get("generalised-exact"), by.get("generalised-numerical")
-        fund = by.get("fundamental")
+    Each variant is run once untimed (compilation or cache load), then ``repeats`` times;
+    the integration time ``Result.stats.wall_time`` is reported as best, median and worst
+    of the runs, and their spread worst/best says how noisy the machine was.
+    """
+    from hydrodrive.simulation import simulate
+    from hydrodrive.timing import best_of, machine
+
+    variants = _variants()
+    total = len(cases.TABLE3_CASES) * len(variants)
+    rows, summary = [], []
+    done = 0
+    for factory in cases.TABLE3_CASES:
+        case = factory()
+        by: dict[str, dict] = {}
+        for name, model, xf in variants:
+            def run(model=model, xf=xf, case=case):
+                return simulate(case.drive, case.command, case.t_end, model=model,
+                                x_factor=xf, output_dt=case.output_dt)
+
+            res = run()  # warm-up: compile or load the cache
+            t = best_of(lambda run=run: run().stats.wall_time, repeats)
+            row = {"case": case.name, "variant": name, "model": model,
+                   "x_factor": xf if model == "generalised" else None,
+                   "solver": res.stats.solver, "t_end": float(case.t_end),
+                   "repeats": repeats, "wall_s": t.best, "wall_median_s": t.median,
+                   "wall_worst_s": t.worst, "spread": t.spread,
+                   "realtime_factor": case.t_end / t.best if t.best > 0 else math.inf,
+                   "n_steps": res.stats.n_steps, "n_rejected": res.stats.n_rejected,
+                   "x_final_m": float(res.x[-1])}
+            by[name] = row
+            rows.append(row)
+            done += 1
+            if progress is not None:
+                progress(done, total, f"{case.name}: {name}")
+        pn, pa = cases.PAPER_TABLE3[case.name]
+        g = {m: by[f"generalised-{m}"] for m in X_METHODS}
         summary.append({
-            "case": name,
-            "exact_s": ex["wall_s"] if ex else None,
-            "numerical_s": num["wall_s"] if num else None,
-            "fundamental_s": fund["wall_s"] if fund else None,
-            "paper_exact_s": ex["paper_s"] if ex else None,
-            "paper_numerical_s": num["paper_s"] if num else None,
-            "ratio_numerical_exact": ex["ratio_numerical_exact"] if ex else None,
-            "paper_ratio_numerical_exact": ex["paper_ratio_numerical_exact"] if ex else None,
-            "speedup_vs_paper_exact": (ex["paper_s"] / ex["wall_s"]
-                                       if ex and ex["paper_s"] else None),
+            "case": case.name,
+            "paper_numerical_s": pn, "paper_analytical_s": pa,
+            "paper_ratio_numerical_analytical": cases.PAPER_RATIO[case.name],
+            **{f"{m}_s": g[m]["wall_s"] for m in X_METHODS},
+            "fundamental_s": by["fundamental"]["wall_s"],
+            "ratio_numerical_quartic": g["numerical"]["wall_s"] / g["quartic"]["wall_s"],
+            "ratio_numerical_exact": g["numerical"]["wall_s"] / g["exact"]["wall_s"],
+            "ratio_quartic_exact": g["quartic"]["wall_s"] / g["exact"]["wall_s"],
+            "max_spread": max(r["spread"] for r in by.values()),
+            "steps": "/".join(str(by[v]["n_steps"]) for v, _, _ in variants),
         })
-    mach = machine()
-    mach["cpu_model"] = cpu_model()
-    return {"rows": rows, "summary": summary, "machine": mach,
-            "numbers": {"repeats": repeats, "rtol": rows[0]["rtol"] if rows else None,
-                        "reference_rtol": REF_RTOL}}
-
-
-def cpu_model() -> str | None:
-    """The CPU's model name (from /proc/cpuinfo on Linux, platform.processor() elsewhere)."""
-    import platform
-
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as fh:
-            for line in fh:
-                if line.lower().startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or None
+    spreads = [r["spread"] for r in rows]
+    return {"rows": rows, "summary": summary, "machine": machine(),
+            "numbers": {"repeats": repeats, "rtol": 1e-6, "variants": [v for v, _, _ in variants],
+                        "min_spread": min(spreads), "max_spread": max(spreads),
+                        "median_spread": float(np.median(spreads))}}
 
 
 # ----------------------------------------------------------------------------- figures
@@ -250,17 +290,36 @@ def compute_fig10() -> dict:
 
 
 def compute_fig11() -> dict:
-    """Fig 11: the four quartic roots across the underlap (real parts) and the physical X."""
+    """Fig 11: the four quartic roots across the underlap (real parts), the physical X, and
+    the eq 48 band sampled densely (where the paper's rule takes the wrong root)."""
     from hydrodrive.xfactor import fig11_data, paper
 
     d = fig11_data()
+    lo, hi = sorted((float(d["s_star"]), float(d["s_eq48"])))
+    in_band = (d["s"] >= lo) & (d["s"] < hi)
+    rnd = np.abs(d["X_quartic"] - d["X_quartic_polished"])
+    i_rnd = int(np.argmax(rnd))
+    band_err = np.abs(d["band_X_quartic_polished"] - d["band_X_exact"])
+    i_band = int(np.argmax(band_err))
+    grid_err = np.abs(d["X_quartic"] - d["X_exact"])
+    i_grid = int(np.argmax(grid_err))
     return {"numbers": {
         "gamma": paper.GAMMA, "underlap_um": paper.UNDERLAP * 1e6, "points": int(d["s"].size),
+        "band_points": int(d["band_s"].size), "grid_points_in_band": int(np.sum(in_band)),
         "s_star": float(d["s_star"]), "s_eq48": float(d["s_eq48"]),
         "xs_star_um": float(d["s_star"]) * paper.UNDERLAP * 1e6,
         "xs_eq48_um": float(d["s_eq48"]) * paper.UNDERLAP * 1e6,
+        "band_width_share_of_underlap": (hi - lo) / 2.0,
         "max_abs_numerical_minus_exact": float(np.max(np.abs(d["X_numerical"] - d["X_exact"]))),
-        "max_abs_quartic_eq48_minus_exact": float(np.max(np.abs(d["X_quartic"] - d["X_exact"]))),
+        "max_abs_quartic_eq48_minus_exact_on_grid": float(grid_err[i_grid]),
+        "s_max_quartic_eq48_minus_exact_on_grid": float(d["s"][i_grid]),
+        "max_abs_rounding_on_grid": float(rnd[i_rnd]),
+        "s_max_rounding_on_grid": float(d["s"][i_rnd]),
+        "max_abs_band_error": float(band_err[i_band]),
+        "max_rel_band_error": float(np.max(band_err / d["band_X_exact"])),
+        "s_max_band_error": float(d["band_s"][i_band]),
+        "max_abs_band_rounding": float(np.max(np.abs(d["band_X_quartic"]
+                                                     - d["band_X_quartic_polished"]))),
     }, "series": d}
 
 
@@ -276,7 +335,8 @@ def compute_fig14_15() -> dict:
                      "target_velocity_mm_s": TARGET_VELOCITY * 1e3,
                      "steady_window_s": list(STEADY_WINDOW), "output_dt_s": 1e-3,
                      "tuned_with_model": "generalised", "zoom_s": [0.03, 0.25],
-                     "creep_window_s": list(CREEP_WINDOW)}
+                     "creep_window_s": list(CREEP_WINDOW),
+                     "creep_early_window_s": list(CREEP_EARLY_WINDOW)}
     for m, r in res.items():
         numbers[m] = {
             "steady_velocity_mm_s": steady_velocity(r) * 1e3,
@@ -288,49 +348,76 @@ def compute_fig14_15() -> dict:
             "peak_ple_bar": float(np.max(r.ple)) / 1e5,
             "min_ple_bar": float(np.min(r.ple)) / 1e5,
             "creep_velocity_mm_s": steady_velocity(r, CREEP_WINDOW) * 1e3,
+            "creep_velocity_early_mm_s": steady_velocity(r, CREEP_EARLY_WINDOW) * 1e3,
         }
+    g_c, f_c = numbers["generalised"], numbers["fundamental"]
+    numbers["creep_ratio_generalised_fundamental"] = (g_c["creep_velocity_mm_s"]
+                                                      / f_c["creep_velocity_mm_s"])
+    numbers["creep_ratio_early"] = (g_c["creep_velocity_early_mm_s"]
+                                    / f_c["creep_velocity_early_mm_s"])
     return {"case": case, "numbers": numbers, "series": {"results": res}}
 
 
+def _max_abs(a, b, scale: float) -> float:
+    return float(np.max(np.abs(np.asarray(a) - np.asarray(b)))) / scale
+
+
 def compute_fig16_18() -> dict:
-    """Figs 16-18: square, sawtooth, underlap sine; generalised (exact and numerical X) and
-    fundamental model on one output grid."""
+    """Figs 16-18: square, sawtooth, underlap sine; the generalised model with every X method
+    of :data:`X_METHODS` and the fundamental model, on one output grid.
+
+    The quartic's difference from the exact X is split into its rounding (``quartic`` vs
+    ``quartic-polished``) and its root choice (``quartic-polished`` vs ``exact``).
+    """
     out = {}
     for factory, key in ((cases.square, "fig16"), (cases.sawtooth, "fig17"),
                          (cases.underlap_sine, "fig18")):
         case = factory()
         u = case.drive.ports.underlap
-        runs = {
-            "exact": run_case(case, "generalised", "exact"),
-            "numerical": run_case(case, "generalised", "numerical"),
-            "fundamental": run_case(case, "fundamental"),
-        }
-        ex, num, fu = runs["exact"], runs["numerical"], runs["fundamental"]
+        runs = {m: run_case(case, "generalised", m) for m in X_METHODS}
+        runs["fundamental"] = run_case(case, "fundamental")
+        ex, fu = runs["exact"], runs["fundamental"]
         inside = np.abs(ex.xs) < u
         enter = np.nonzero(~inside[:-1] & inside[1:] & (ex.t[1:] > 0.1))[0]
-        zoom = None if enter.size == 0 else [round(float(ex.t[enter[0]]) - 0.01, 3),
-                                            round(float(ex.t[enter[0]]) + 0.06, 3)]
+        if enter.size:  # the first entry into the underlap after the start
+            zoom = [round(float(ex.t[enter[0]]) - 0.01, 3),
+                    round(float(ex.t[enter[0]]) + 0.06, 3)]
+        else:  # always inside: the first crossing of the eq 48 band (largest quartic error)
+            i_b = int(np.argmax(np.abs(runs["quartic"].p2 - ex.p2)))
+            zoom = [round(float(ex.t[i_b]) - 0.006, 4), round(float(ex.t[i_b]) + 0.006, 4)]
+        diffs = {}
+        pairs = {"numerical": ("numerical", "exact"), "quartic": ("quartic", "exact"),
+                 "rounding": ("quartic", "quartic-polished"),
+                 "root_choice": ("quartic-polished", "exact")}
+        for label, (a, b) in pairs.items():
+            ra, rb = runs[a], runs[b]
+            diffs[label] = {
+                "final_x_um": abs(float(ra.x[-1]) - float(rb.x[-1])) * 1e6,
+                "max_x_um": _max_abs(ra.x, rb.x, 1e-6),
+                "max_v_mm_s": _max_abs(ra.v, rb.v, 1e-3),
+                "max_p1_bar": _max_abs(ra.p1, rb.p1, 1e5),
+                "max_p2_bar": _max_abs(ra.p2, rb.p2, 1e5),
+                "max_X": _max_abs(ra.X, rb.X, 1.0),
+            }
         numbers = {
             "underlap_um": u * 1e6,
             "time_share_inside_underlap": float(np.mean(inside)),
             "spool_travel_share_inside_underlap": float(
                 2 * u / (np.max(ex.xs) - np.min(ex.xs))) if np.ptp(ex.xs) > 2 * u else 1.0,
-            "max_abs_v_numerical_minus_exact_mm_s": float(np.max(np.abs(num.v - ex.v))) * 1e3,
-            "max_abs_p1_numerical_minus_exact_bar": float(np.max(np.abs(num.p1 - ex.p1))) / 1e5,
-            "max_abs_p2_numerical_minus_exact_bar": float(np.max(np.abs(num.p2 - ex.p2))) / 1e5,
-            "max_abs_X_numerical_minus_exact": float(np.max(np.abs(num.X - ex.X))),
-            "max_abs_v_fundamental_minus_generalised_mm_s":
-                float(np.max(np.abs(fu.v - ex.v))) * 1e3,
-            "max_abs_p1_fundamental_minus_generalised_bar":
-                float(np.max(np.abs(fu.p1 - ex.p1))) / 1e5,
-            "max_abs_p2_fundamental_minus_generalised_bar":
-                float(np.max(np.abs(fu.p2 - ex.p2))) / 1e5,
+            "differences": diffs,
+            "max_abs_v_fundamental_minus_generalised_mm_s": _max_abs(fu.v, ex.v, 1e-3),
+            "max_abs_p1_fundamental_minus_generalised_bar": _max_abs(fu.p1, ex.p1, 1e5),
+            "max_abs_p2_fundamental_minus_generalised_bar": _max_abs(fu.p2, ex.p2, 1e5),
             "peak_velocity_mm_s": float(np.max(np.abs(ex.v))) * 1e3,
+            "extending_velocity_mm_s": float(np.max(ex.v)) * 1e3,
+            "retracting_velocity_mm_s": float(np.min(ex.v)) * 1e3,
+            "final_x_mm": float(ex.x[-1]) * 1e3,
+            "x0_mm": float(ex.x[0]) * 1e3,
             "p1_range_bar": [float(np.min(ex.p1)) / 1e5, float(np.max(ex.p1)) / 1e5],
             "p2_range_bar": [float(np.min(ex.p2)) / 1e5, float(np.max(ex.p2)) / 1e5],
             "output_dt_s": FIG_OUTPUT_DT,
             "zoom_s": zoom,
-            "wall_s": {k: r.stats.wall_time for k, r in runs.items()},
+            "steps": {k: r.stats.n_steps for k, r in runs.items()},
         }
         out[key] = {"case": case, "numbers": numbers, "series": {"results": runs,
                                                                    "underlap": u}}

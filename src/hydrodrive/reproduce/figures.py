@@ -18,8 +18,16 @@ DPI = 110
 
 _EXACT = {"color": "C0", "lw": 1.6, "ls": "-"}
 _NUMERICAL = {"color": "C1", "lw": 1.2, "ls": (0, (4, 3))}
+_QUARTIC = {"color": "C3", "lw": 1.0, "ls": "-."}
+_POLISHED = {"color": "C4", "lw": 1.0, "ls": (0, (1, 1.5))}
 _FUND = {"color": "0.35", "lw": 1.0, "ls": ":"}
 _QS = {"color": "k", "lw": 1.0, "ls": "--"}
+_LABEL = {"exact": "generalised, exact X", "numerical": "generalised, numerical X (eq 25)",
+          "quartic": "generalised, paper's quartic + eq 48",
+          "quartic-polished": "generalised, quartic + eq 48 polished",
+          "fundamental": "fundamental model"}
+_STYLE = {"exact": _EXACT, "numerical": _NUMERICAL, "quartic": _QUARTIC,
+          "quartic-polished": _POLISHED, "fundamental": _FUND}
 
 
 def _figure(w: float, h: float):
@@ -80,12 +88,16 @@ def fig10(data: dict):
         ax_b.plot(r.t * 1e3, r.ple / 1e5, color="C4", **kw)
     ax_b.set_xlabel("time [ms]")
     ax_b.set_ylabel("pressure [bar]")
+    g = res["generalised"]
+    t_seg, xs_seg = g.t[seg["generalised"]], g.xs[seg["generalised"]]
+    inside = np.abs(xs_seg) < s["underlap"]
+    if inside.any():  # the rising spool's time inside the underlap, as a time span
+        t_in = t_seg[inside] * 1e3
+        ax_b.axvspan(float(t_in.min()), float(t_in.max()), color="C2", alpha=0.12, lw=0)
     ax_s = ax_b.twinx()
-    ax_s.axhspan(-u_um, u_um, color="C2", alpha=0.08, lw=0)
-    ax_s.plot(res["generalised"].t * 1e3, res["generalised"].xs * 1e6, color="C2", lw=1.0,
-              label="spool xs (right axis)")
+    ax_s.plot(g.t * 1e3, g.xs * 1e6, color="C2", lw=1.0, label="spool xs (right axis)")
     ax_s.set_ylabel("spool xs [µm]", color="C2")
-    ax_b.set_title("(b) against time")
+    ax_b.set_title("(b) against time (shaded: spool inside the underlap)")
     handles, labels = ax_a.get_legend_handles_labels()
     h2, l2 = ax_s.get_legend_handles_labels()
     fig.legend(handles + h2, labels + l2, loc="outside lower center", ncol=4, fontsize=8)
@@ -94,12 +106,15 @@ def fig10(data: dict):
 
 
 def fig11(data: dict):
-    """(a) real parts of the four Ferrari roots X1..X4; (b) the physical X (exact and the
-    compiled numerical solve of eq 25), with the exact and the eq 48 switch points."""
+    """(a) real parts of the four Ferrari roots X1..X4; (b) the physical X (exact, the
+    compiled numerical solve of eq 25 and the quartic with the eq 48 rule), with the exact
+    and the eq 48 switch points; (c) a zoom onto the eq 48 band, sampled densely; (d) the
+    quartic's error split into rounding and root choice, on a log scale."""
     d = data["series"]
     n = data["numbers"]
-    fig = _figure(10.0, 4.2)
-    ax_a, ax_b = fig.subplots(1, 2, sharey=True)
+    fig = _figure(10.0, 7.6)
+    axes = fig.subplot_mosaic([["a", "b"], ["c", "d"]])
+    ax_a, ax_b, ax_c, ax_d = (axes[k] for k in "abcd")
     xs = d["xs_mm"] * 1e3  # µm
     for i, ls in enumerate(["-", "--", "-.", ":"]):
         ax_a.plot(xs, d["roots"][:, i].real, ls=ls, lw=1.3, label=f"X{i + 1}")
@@ -107,18 +122,49 @@ def fig11(data: dict):
     ax_b.plot(xs[::10], d["X_numerical"][::10], "o", color="C1", ms=3.0,
               label="numerical (eq 25)")
     ax_b.plot(xs, d["X_quartic"], color="C3", lw=0.9, ls="--", label="quartic + eq 48 rule")
-    for ax in (ax_a, ax_b):
+    bx = d["band_xs_mm"] * 1e3
+    ax_c.plot(bx, d["band_X_exact"], color="C0", lw=1.8, label="exact X (physical root)")
+    ax_c.plot(bx, d["band_X_quartic"], color="C3", lw=1.2, ls="--",
+              label="quartic + eq 48 (float64)")
+    ax_c.plot(bx[::40], d["band_X_quartic_polished"][::40], "s", color="C4", ms=3.0,
+              mfc="none", label="quartic + eq 48, polished")
+    for ax in (ax_a, ax_b, ax_c):
         ax.axvline(n["xs_star_um"], color="k", lw=0.8, label="exact switch s*")
         ax.axvline(n["xs_eq48_um"], color="r", lw=0.8, ls="--", label="eq 48 switch")
         ax.set_xlabel("spool displacement xs [µm]")
         ax.legend(fontsize=7)
+    pad = 0.15 * (n["xs_eq48_um"] - n["xs_star_um"])
+    ax_c.set_xlim(n["xs_star_um"] - pad, n["xs_eq48_um"] + pad)
+    from matplotlib.ticker import MaxNLocator
+
+    ax_c.xaxis.set_major_locator(MaxNLocator(5))
     g = n["gamma"]
     lo, hi = 1.0, g * g
     ax_a.set_ylim(lo - 0.5 * (hi - lo), hi + 0.5 * (hi - lo))
+    ax_b.set_ylim(ax_a.get_ylim())
     ax_a.set_ylabel("X [-]")
+    ax_c.set_ylabel("X [-]")
     ax_a.set_title(f"(a) the four roots of eq 42 (real parts), γ = {g:.4f}")
     ax_b.set_title("(b) the physical X")
-    _grid(ax_a, ax_b)
+    ax_c.set_title(f"(c) zoom: the eq 48 band, {n['band_points']} points "
+                   f"({n['grid_points_in_band']} of (b)'s {n['points']} fall in it)")
+    s_all = np.concatenate([d["s"], d["band_s"]])
+    order = np.argsort(s_all)
+    q = np.concatenate([d["X_quartic"], d["band_X_quartic"]])[order]
+    p = np.concatenate([d["X_quartic_polished"], d["band_X_quartic_polished"]])[order]
+    e = np.concatenate([d["X_exact"], d["band_X_exact"]])[order]
+    u_um = n["underlap_um"]
+    tiny = 1e-17
+    ax_d.semilogy(s_all[order] * u_um, np.abs(q - p) + tiny, color="C3", lw=0.9,
+                  label="rounding: |float64 quartic − polished|")
+    ax_d.semilogy(s_all[order] * u_um, np.abs(p - e) + tiny, color="C4", lw=1.2,
+                  label="root choice: |polished − exact|")
+    ax_d.set_ylim(1e-17, 1.0)
+    ax_d.set_xlabel("spool displacement xs [µm]")
+    ax_d.set_ylabel("|ΔX| [-]")
+    ax_d.set_title("(d) the quartic's error: rounding and root choice")
+    ax_d.legend(fontsize=7, loc="upper center")
+    _grid(ax_a, ax_b, ax_c, ax_d)
     return fig
 
 
@@ -129,105 +175,154 @@ def _zoom_pair(w: float, h: float):
 
 
 def fig14(data: dict):
-    """Piston velocity of the 90 mm/s test, both models: (a) the run, (b) the start."""
+    """Piston velocity of the 90 mm/s test, both models: (a) the run, (b) the start,
+    (c) the creep with the valve back at null, settling."""
     res = data["series"]["results"]
     n = data["numbers"]
-    fig, ax, ax_z = _zoom_pair(10.0, 4.0)
-    for a in (ax, ax_z):
+    fig = _figure(10.0, 6.4)
+    axes = fig.subplot_mosaic([["a", "a", "b"], ["c", "c", "c"]], height_ratios=[3, 2])
+    ax, ax_z, ax_c = axes["a"], axes["b"], axes["c"]
+    for a in (ax, ax_z, ax_c):
         a.plot(res["generalised"].t, res["generalised"].v * 1e3, **_EXACT,
                label="generalised model (exact X)")
         a.plot(res["fundamental"].t, res["fundamental"].v * 1e3, **_NUMERICAL,
                label="fundamental model")
-        a.axhline(n["target_velocity_mm_s"], color="k", lw=0.7, ls="--", label="90 mm/s")
         a.set_xlabel("time [s]")
+    for a in (ax, ax_z):
+        a.axhline(n["target_velocity_mm_s"], color="k", lw=0.7, ls="--", label="90 mm/s")
     ax.axvspan(*n["steady_window_s"], color="0.9", lw=0, label="steady-state window")
     ax_z.set_xlim(*n["zoom_s"])
+    t_close = n["steady_window_s"][1]
+    ax_c.set_xlim(t_close, data["case"].t_end)
+    g, f = n["generalised"]["creep_velocity_mm_s"], n["fundamental"]["creep_velocity_mm_s"]
+    ax_c.set_ylim(-0.5, 2.0 * max(g, f))
+    ax_c.axvspan(*n["creep_window_s"], color="0.9", lw=0, label="creep window")
+    ax_c.axvspan(*n["creep_early_window_s"], color="0.95", lw=0, hatch="//",
+                 label="earlier window (still settling)")
     ax.set_ylabel("velocity [mm/s]")
+    ax_c.set_ylabel("velocity [mm/s]")
     ax.set_title(f"(a) valve step of {n['volts']:.4f} V")
     ax_z.set_title("(b) the start of the step")
+    ax_c.set_title(f"(c) valve back at null: creep settles at {g:.4f} (generalised) and "
+                   f"{f:.4f} mm/s (fundamental)")
     ax.legend(fontsize=8, loc="center right")
-    _grid(ax, ax_z)
+    ax_c.legend(fontsize=8, loc="lower center", ncol=4)
+    _grid(ax, ax_z, ax_c)
     return fig
 
 
 def fig15(data: dict):
-    """Load pressure PLE of the 90 mm/s test, both models (P1, P2 thin): (a) the run,
-    (b) the start."""
+    """Load pressure PLE and the chamber pressures P1, P2 of the 90 mm/s test, both models:
+    (a) the run, (b) the start."""
     res = data["series"]["results"]
     n = data["numbers"]
-    fig, ax, ax_z = _zoom_pair(10.0, 4.0)
+    fig, ax, ax_z = _zoom_pair(10.0, 4.6)
     g, f = res["generalised"], res["fundamental"]
+    lines = (("ple", "PLE", "C0"), ("p1", "P1", "C2"), ("p2", "P2", "C3"))
     for a in (ax, ax_z):
-        a.plot(g.t, g.ple / 1e5, **_EXACT, label="PLE generalised (exact X)")
-        a.plot(f.t, f.ple / 1e5, **_NUMERICAL, label="PLE fundamental")
-        a.plot(g.t, g.p1 / 1e5, color="C0", lw=0.7, alpha=0.5, label="P1, P2 generalised")
-        a.plot(g.t, g.p2 / 1e5, color="C0", lw=0.7, alpha=0.5)
-        a.plot(f.t, f.p1 / 1e5, color="C1", lw=0.7, alpha=0.5, ls="--",
-               label="P1, P2 fundamental")
-        a.plot(f.t, f.p2 / 1e5, color="C1", lw=0.7, alpha=0.5, ls="--")
+        for key, name, col in lines:
+            lw = 1.6 if key == "ple" else 1.0
+            a.plot(g.t, getattr(g, key) / 1e5, color=col, lw=lw, ls="-",
+                   label=f"{name} generalised (exact X)")
+            a.plot(f.t, getattr(f, key) / 1e5, color=col, lw=lw, ls=(0, (4, 3)),
+                   label=f"{name} fundamental")
         a.set_xlabel("time [s]")
     ax_z.set_xlim(*n["zoom_s"])
+    ax.set_xlim(0.0, data["case"].t_end)
     ax.set_ylabel("pressure [bar]")
-    ax.set_title("(a) load pressure PLE = (P1·A1 − P2·A2)/AE")
+    ax.set_title("(a) PLE = (P1·A1 − P2·A2)/AE and the chamber pressures")
     ax_z.set_title("(b) the start of the step")
-    ax.legend(fontsize=8, loc="upper right")
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8)
     _grid(ax, ax_z)
     return fig
 
 
 def fig16_18(data: dict, *, quantity: str, title: str):
-    """(a) velocity (``quantity="v"``) or chamber pressures (``"p"``): generalised model
-    with exact and numerical X overlaid, and the fundamental model; (b) a zoom (when the
-    data has ``numbers["zoom_s"]``); (c) the spool position relative to the underlap."""
+    """(a) velocity (``quantity="v"``) or chamber pressures (``"p"``) of the generalised
+    model with every X method (exact, numerical, the paper's quartic + eq 48 in float64 and
+    polished) and of the fundamental model; (b) a zoom (when the data has
+    ``numbers["zoom_s"]``); (c) each method's difference from the exact X, the quartic's
+    split into rounding and root choice; (d) the spool position relative to the underlap."""
     runs = data["series"]["results"]
     u = data["series"]["underlap"]
     zoom = data["numbers"].get("zoom_s")
-    ex, num, fu = runs["exact"], runs["numerical"], runs["fundamental"]
-    fig = _figure(10.0, 5.6)
+    ex = runs["exact"]
+    fig = _figure(10.0, 8.0)
     if zoom is None:
-        axes = fig.subplot_mosaic([["a"], ["s"]], height_ratios=[3, 1.2], sharex=True)
+        axes = fig.subplot_mosaic([["a"], ["d"], ["s"]], height_ratios=[3, 1.6, 1.1],
+                                  sharex=True)
         main = [axes["a"]]
     else:
-        axes = fig.subplot_mosaic([["a", "a", "z"], ["s", "s", "s"]], height_ratios=[3, 1.2])
+        axes = fig.subplot_mosaic([["a", "a", "z"], ["d", "d", "d"], ["s", "s", "s"]],
+                                  height_ratios=[3, 1.6, 1.1])
         axes["s"].sharex(axes["a"])
+        axes["d"].sharex(axes["a"])
         main = [axes["a"], axes["z"]]
-    ax, ax_s = axes["a"], axes["s"]
+    ax, ax_d, ax_s = axes["a"], axes["d"], axes["s"]
+    # numerical and polished lie on exact and quartic at this scale: they are in (c)
+    order = ("exact", "quartic", "fundamental")
     for a in main:
-        if quantity == "v":
-            a.plot(ex.t, ex.v * 1e3, **_EXACT, label="generalised, exact X")
-            a.plot(num.t, num.v * 1e3, **_NUMERICAL, label="generalised, numerical X (eq 25)")
-            a.plot(fu.t, fu.v * 1e3, **_FUND, label="fundamental model")
-        else:
-            for name, col in (("p1", "C0"), ("p2", "C3")):
-                a.plot(ex.t, getattr(ex, name) / 1e5, color=col, lw=1.6,
-                       label=f"{name.upper()} generalised, exact X")
-                a.plot(num.t, getattr(num, name) / 1e5, color="C1", lw=1.1, ls=(0, (4, 3)),
-                       label=f"{name.upper()} generalised, numerical X")
-                a.plot(fu.t, getattr(fu, name) / 1e5, color="0.35", lw=1.0, ls=":",
-                       label=f"{name.upper()} fundamental")
+        for m in order:
+            r = runs[m]
+            if quantity == "v":
+                a.plot(r.t, r.v * 1e3, **_STYLE[m], label=_LABEL[m])
+            else:
+                for name, col in (("p1", "C0"), ("p2", "C2")):
+                    st = dict(_STYLE[m])
+                    if m == "exact":
+                        st["color"] = col
+                    a.plot(r.t, getattr(r, name) / 1e5, **st,
+                           label=f"{name.upper()} {_LABEL[m]}")
     ax.set_ylabel("velocity [mm/s]" if quantity == "v" else "chamber pressure [bar]")
     ax.set_title("(a) " + title)
-    ax.legend(fontsize=7, loc="best")
+    lo_y, hi_y = ax.get_ylim()
+    ax.set_ylim(lo_y, hi_y + 0.45 * (hi_y - lo_y))  # room for the legend above the curves
+    ax.legend(fontsize=6.5, loc="upper center", ncol=2 if quantity == "p" else 3,
+              framealpha=0.9)
     if zoom is not None:
         z = axes["z"]
         z.set_xlim(*zoom)
+        from matplotlib.ticker import MaxNLocator
+
+        z.xaxis.set_major_locator(MaxNLocator(4))
         sel = (ex.t >= zoom[0]) & (ex.t <= zoom[1])
+        shown_runs = [runs[m] for m in order]
         if quantity == "v":
-            vals = np.concatenate([ex.v[sel], fu.v[sel]]) * 1e3
+            vals = np.concatenate([r.v[sel] for r in shown_runs]) * 1e3
         else:
-            vals = np.concatenate([ex.p1[sel], ex.p2[sel], fu.p1[sel], fu.p2[sel]]) / 1e5
+            vals = np.concatenate([r.p2[sel] for r in shown_runs[:2]]) / 1e5
         pad = 0.05 * (np.ptp(vals) or 1.0)
         z.set_ylim(vals.min() - pad, vals.max() + pad)
-        z.set_title(f"(b) zoom: {zoom[0]:g}–{zoom[1]:g} s")
+        z.set_title(f"(b) zoom: {zoom[0]:g}–{zoom[1]:g} s"
+                    + (", P2" if quantity != "v" else ""))
         z.set_xlabel("time [s]")
         ax.axvspan(*zoom, color="0.85", lw=0)
         _grid(z)
+    # (c) differences from the exact X
+    if quantity == "v":
+        key, scale, unit = "v", 1e3, "mm/s"
+    else:
+        key, scale, unit = "p2", 1e-5, "bar"
+    diffs = (("numerical", "exact", _NUMERICAL, "numerical − exact"),
+             ("quartic", "exact", _QUARTIC, "paper's quartic − exact (rounding + root choice)"),
+             ("quartic", "quartic-polished", {"color": "C5", "lw": 0.9, "ls": "-"},
+              "rounding: quartic − polished"),
+             ("quartic-polished", "exact", _POLISHED, "root choice: polished − exact"))
+    for a_, b_, st, lab in diffs:
+        ax_d.plot(ex.t, (getattr(runs[a_], key) - getattr(runs[b_], key)) * scale, **st,
+                  label=lab)
+    name = "velocity" if quantity == "v" else "P2"
+    ax_d.set_ylabel(f"Δ{'v' if quantity == 'v' else 'P2'} [{unit}]")
+    ax_d.set_title(f"({'c' if zoom is not None else 'b'}) difference in {name} from the "
+                   "generalised model with the exact X", fontsize=9)
+    ax_d.legend(fontsize=6.5, loc="upper left", ncol=2)
     s = np.asarray(ex.xs) / u
     ax_s.axhspan(-1.0, 1.0, color="C2", alpha=0.15, lw=0, label="underlap |xs| < u")
     ax_s.plot(ex.t, s, color="C2", lw=1.0, label="spool xs / u")
     ax_s.set_ylabel("xs / u [-]")
     ax_s.set_xlabel("time [s]")
-    ax_s.set_title(("(c)" if zoom is not None else "(b)") + " spool position", fontsize=9)
+    ax_s.set_title(("(d)" if zoom is not None else "(c)") + " spool position", fontsize=9)
     ax_s.legend(fontsize=7, loc="upper right")
-    _grid(ax, ax_s)
+    _grid(ax, ax_d, ax_s)
     return fig

@@ -52,7 +52,8 @@ _T1 = [
     ("X_exact", "X exact (closed form)", _num(".10f")),
     ("rel_err_exact", "|exact − paper| / paper", _num(".1e")),
     ("X_numerical", "X numerical (eq 25)", _num(".10f")),
-    ("X_quartic", "X quartic + eq 48", _num(".10f")),
+    ("X_quartic", "X quartic + eq 48 (float64)", _num(".10f")),
+    ("X_quartic-polished", "X quartic + eq 48, polished", _num(".10f")),
     ("quartic_root", "eq 48 root", _text),
     ("X_quartic-exact", "X quartic + exact switch", _num(".10f")),
     ("exact_root", "exact root", _text),
@@ -71,27 +72,36 @@ _T2 = [
 _T3_SUMMARY = [
     ("case", "case", _text),
     ("paper_numerical_s", "paper: numerical X [s]", _num(".2f")),
-    ("paper_exact_s", "paper: analytical X [s]", _num(".2f")),
-    ("paper_ratio_numerical_exact", "paper: ratio", _num(".1f")),
+    ("paper_analytical_s", "paper: analytical X (quartic + eq 48) [s]", _num(".2f")),
+    ("paper_ratio_numerical_analytical", "paper: ratio", _num(".1f")),
     ("numerical_s", "now: numerical X [ms]", _scaled(1e3, ".3f")),
+    ("quartic_s", "now: quartic + eq 48 [ms]", _scaled(1e3, ".3f")),
+    ("ratio_numerical_quartic", "now: ratio numerical / quartic", _num(".2f")),
+    ("quartic-polished_s", "now: quartic polished [ms]", _scaled(1e3, ".3f")),
     ("exact_s", "now: exact X [ms]", _scaled(1e3, ".3f")),
-    ("ratio_numerical_exact", "now: ratio", _num(".2f")),
+    ("ratio_numerical_exact", "now: ratio numerical / exact", _num(".2f")),
     ("fundamental_s", "now: fundamental [ms]", _scaled(1e3, ".3f")),
-    ("speedup_vs_paper_exact", "paper's analytical / now exact", _num(".0f")),
+    ("max_spread", "worst/best of the runs", _num(".2f")),
 ]
 _T3_ROWS = [
     ("case", "case", _text),
     ("variant", "variant", _text),
     ("solver", "solver", _text),
-    ("wall_s", "wall [ms]", _scaled(1e3, ".3f")),
-    ("call_s", "simulate() call [ms]", _scaled(1e3, ".3f")),
+    ("wall_s", "best [ms]", _scaled(1e3, ".3f")),
+    ("wall_median_s", "median [ms]", _scaled(1e3, ".3f")),
+    ("wall_worst_s", "worst [ms]", _scaled(1e3, ".3f")),
+    ("spread", "worst / best", _num(".2f")),
     ("realtime_factor", "× real time", _num(".0f")),
     ("n_steps", "steps", _num("d")),
-    ("err_final_m", "final-position error [m]", _num(".1e")),
-    ("paper_s", "paper [s]", _num(".2f")),
-    ("ratio_numerical_exact", "numerical / exact", _num(".2f")),
-    ("paper_ratio_numerical_exact", "paper's ratio", _num(".1f")),
-    ("ratio_scipy_compiled", "scipy / compiled", _num(".1f")),
+    ("n_rejected", "rejected", _num("d")),
+    ("x_final_m", "final position [mm]", _scaled(1e3, ".6f")),
+]
+_CASES = [
+    ("name", "case", _text),
+    ("figure", "reproduces", _text),
+    ("from_paper", "given by the paper", _text),
+    ("reconstructed", "reconstructed here", _text),
+    ("example", "example scenario", _text),
 ]
 
 
@@ -117,14 +127,20 @@ def _table1_note(data: dict) -> str:
             f"{t['underlap_m'] * 1e6:.1f} µm: the paper's values (MATLAB fsolve, to about "
             f"{t['paper_fsolve_rtol']:.0e}) beside every method of "
             "`hydrodrive.xfactor.table1()`. Largest relative difference exact vs paper: "
-            f"{t['max_rel_err_exact_vs_paper']:.1e}; the paper's quartic with its eq 48 rule "
-            f"is off by up to {t['max_rel_err_quartic_eq48_vs_exact']:.1e} (relative).")
+            f"{t['max_rel_err_exact_vs_paper']:.1e}. The paper's quartic with its eq 48 rule "
+            f"is off by up to {t['max_rel_err_quartic_eq48_vs_exact']:.1e} (relative), and "
+            "that splits into two causes: rounding of the float64 quartic (against the same "
+            "root Newton-polished on its factor of eq 40) up to "
+            f"{t['max_rel_rounding_quartic']:.1e}, at xs = {t['xs_mm_max_rounding_quartic']:g}"
+            " mm near the underlap's end, where the quartic's four roots cluster; and the "
+            f"root choice (polished vs exact) up to {t['max_rel_root_choice_quartic']:.1e}, "
+            "in the eq 48 band only.")
     for xs in t["xs_mm_where_paper_root_differs_from_exact_switch"]:
         r = next(r for r in rows if r["xs_mm"] == xs)
         note += (f" At xs = {xs:.6g} mm the paper names root {r['paper_root']} (eq 48 agrees)"
                  f", but its printed value agrees with the exact X (root {r['exact_root']}) "
                  f"to {r['rel_err_exact']:.1e}, not with the {r['quartic_root']} root "
-                 f"{r['X_quartic']:.9f}.")
+                 f"{r['X_quartic-polished']:.9f}.")
     return note
 
 
@@ -140,18 +156,30 @@ def _table2_note(data: dict) -> str:
 
 def _table3_note(data: dict) -> str:
     t = data["table3"]
-    return (f"Measured now on this machine ({_machine_line(data['machine'])}) by "
-            f"`hydrodrive.bench.sim.table3(repeats={t['repeats']})`: integration wall time, "
-            f"best of {t['repeats']} runs after one untimed run (compilation or cache load), "
-            f"rtol = {t['rtol']:g}. The paper's seconds are MATLAB Simulink on an unknown "
-            "machine: only the ratios carry over. Here both X methods are compiled into the "
-            "integrator, so the numerical solve of eq 25 costs little more than the closed "
-            "form; the paper's numerical X called MATLAB's general-purpose fsolve at every "
-            "step. "
-            "The final-position error is against a reference run at rtol = "
-            f"{t['reference_rtol']:g}. Times of "
-            "a millisecond or less vary from run to run (and more with --repeats 1): a ratio "
-            "near 1 means no measurable difference.")
+    load = data["machine"].get("load_average")
+    load_txt = f" (load average {load[0]:.2f} at the end)" if load else ""
+    return (f"Measured now on this machine ({_machine_line(data['machine'])}){load_txt} by "
+            "`hydrodrive.reproduce.compute.compute_table3`: the integration time "
+            "(`Result.stats.wall_time`) of each variant, run once untimed (compilation or "
+            f"cache load) and then {t['repeats']} times; best, median and worst of the runs "
+            f"are given, and worst/best ranged from {t['min_spread']:.2f} to "
+            f"{t['max_spread']:.2f} (median {t['median_spread']:.2f}) — a ratio of two "
+            "times closer to 1 than that spread is no measurable difference. rtol = "
+            f"{t['rtol']:g} for all. The paper's analytical method is its quartic with the "
+            "eq 48 root rule: that is the column to set against its analytical seconds; the "
+            "exact closed form is this project's. The paper's seconds come from MATLAB "
+            "Simulink on an unknown machine, with a solver, tolerances, step size and run "
+            "length it does not give; its numerical X called MATLAB's general-purpose fsolve "
+            "at every step, here every X method is compiled into the integrator. Its "
+            "seconds and these milliseconds measure different software, methods and "
+            "machines: they are not divided into a speed-up; only each side's own ratio "
+            "is shown. The signals are reconstructions (see the table of cases).")
+
+
+def _cases_note(data: dict) -> str:
+    return ("What each simulated case takes from the paper and what is reconstructed here "
+            "(`hydrodrive.paper`; the paper gives for none of them "
+            + ", ".join(data["not_given"]) + ").")
 
 
 def tables(data: dict) -> list[tuple[str, str, str, list, list]]:
@@ -162,7 +190,10 @@ def tables(data: dict) -> list[tuple[str, str, str, list, list]]:
          _table1_note(data), _T1, data["table1"]["rows"]),
         ("table2", "Table 2 — root distribution of X4 and X1 against the area ratio",
          _table2_note(data), _T2, data["table2"]["rows"]),
-        ("table3", "Table 3 — simulation time: numerical vs analytical (exact) X",
+        ("cases", "The simulated cases: given by the paper, reconstructed here",
+         _cases_note(data), _CASES, data["cases"]),
+        ("table3", "Table 3 — simulation time: numerical X, the paper's analytical X "
+         "(quartic + eq 48), and the exact X",
          _table3_note(data), _T3_SUMMARY, t3["summary"]),
         ("table3-rows", "Table 3, every timed variant", "", _T3_ROWS, t3["rows"]),
     ]
@@ -254,6 +285,7 @@ def render_html(data: dict, figures: Sequence, pngs: dict[str, bytes]) -> str:
         fig_section(["fig14", "fig15"], "Figs 14-15 — the 90 mm/s test"),
         fig_section(["fig16", "fig17", "fig18"],
                     "Figs 16-18 — square, sawtooth and underlap sine"),
+        table_section("cases"),
         table_section("table3"),
         table_section("table3-rows"),
         "</body>\n</html>\n",
@@ -302,6 +334,7 @@ def render_markdown(data: dict, figures: Sequence) -> str:
     fig_section(["fig11"], "Fig 11 — the four roots")
     fig_section(["fig14", "fig15"], "Figs 14-15 — the 90 mm/s test")
     fig_section(["fig16", "fig17", "fig18"], "Figs 16-18 — square, sawtooth and underlap sine")
+    table_section("cases")
     table_section("table3")
     table_section("table3-rows")
     return "\n".join(out).rstrip() + "\n"

@@ -44,10 +44,10 @@ FIGURES = (
 
 _PRESET_NOTE = ("most rig values are assumed (see `hydrodrive presets moog76-102`): the "
                 "paper gives only γ, the underlap, Ps, PT and a first-order valve")
-_SOLVER_NOTE = ("the paper ran MATLAB Simulink (fsolve for the numerical X); here both X "
-                "methods run inside the compiled adaptive integrator (numba, DOPRI5 with "
-                "stiffness switching, rtol = 1e-6), the numerical X being a compiled "
-                "bracketed solve of eq 25")
+_SOLVER_NOTE = ("the paper ran MATLAB Simulink (fsolve for the numerical X; solver, "
+                "tolerances and step size not given); here every X method runs inside the "
+                "compiled adaptive integrator (numba, DOPRI5 with stiffness switching, "
+                "rtol = 1e-6), the numerical X being a compiled bracketed solve of eq 25")
 
 Progress = Callable[[float, float, str], None]
 
@@ -204,10 +204,12 @@ def _caption_fig10(d: dict) -> tuple[str, str]:
         "lag far behind: their common level changes only as fast as the small underlap "
         "flows can compress the oil in the chambers, whereas the generalised model takes "
         "eqs 21-22 to hold at every instant and leaves that compressibility flow out "
-        "(SPEC §3) — the two models part ways exactly here. Differs from the paper: the "
-        "paper shows the generalised (X factor) solution only; the spool is driven by a "
-        "ramped command through the first-order valve (τ assumed), so its speed is "
-        "constant only once the valve lag has settled; the pressure levels follow from the "
+        "(docs/models.md) — the two models part ways exactly here. Differs from the "
+        "paper: the paper shows the generalised (X factor) solution only; the spool is "
+        "driven by a ramped command through the first-order valve (τ assumed); the command "
+        "is held at −3u first, so that the spool, which starts at null, has settled there "
+        "before the ramp (it no longer overshoots below −2u); the pressure levels follow "
+        "from the "
         "paper's Ps and γ, the transients from the assumed volumes and load; "
         f"{_PRESET_NOTE}."
     )
@@ -221,16 +223,25 @@ def _caption_fig11(d: dict) -> tuple[str, str]:
         "Reproduces the paper's Fig 11 ((a) the four X roots in the underlap region, (b) the "
         f"numerically solved X) for γ = 11.43/5.8 = {n['gamma']:.4f}, u = "
         f"{n['underlap_um']:.1f} µm, from hydrodrive.xfactor.fig11_data at {n['points']} "
-        "spool positions. Measured: the physical X leaves root X4 for root X1 at xs = "
+        f"spool positions, plus {n['band_points']} positions inside the eq 48 band. "
+        "Measured: the physical X leaves root X4 for root X1 at xs = "
         f"{n['xs_star_um']:.4f} µm (exact switch, s* = {n['s_star']:.5f}); the paper's eq 48 "
-        f"puts the switch at {n['xs_eq48_um']:.4f} µm (s = {n['s_eq48']:.5f}). The compiled "
-        f"numerical solve of eq 25 and the exact closed form differ by at most "
-        f"{n['max_abs_numerical_minus_exact']:.1e}; the quartic with the eq 48 rule deviates "
-        f"from the exact X by up to {n['max_abs_quartic_eq48_minus_exact']:.2e} (it takes the "
-        "wrong root between the two switch points). Differs from the paper: the root labels "
-        "X1..X4 follow this project's sign convention of eq 43 (the paper's eq 43 is "
-        "missing; see docs/xfactor.md); the paper's numerical X came from MATLAB fsolve, here "
-        "from a compiled bracketed solve; no parameter of the assumed rig enters this figure."
+        f"puts the switch at {n['xs_eq48_um']:.4f} µm (s = {n['s_eq48']:.5f}). Between the "
+        f"two ({100 * n['band_width_share_of_underlap']:.2f} % of the underlap, "
+        f"{n['grid_points_in_band']} of the {n['points']} grid points) eq 48 takes the wrong "
+        f"root: (c) zooms onto it; the error there reaches {n['max_abs_band_error']:.1e} "
+        f"absolute ({n['max_rel_band_error']:.1e} relative) at the band's end s_48. "
+        "Separately, the float64 quartic rounds: its four roots cluster near the underlap's "
+        f"ends, and on the grid its largest error, {n['max_abs_rounding_on_grid']:.2e} at s "
+        f"= {n['s_max_rounding_on_grid']:.3f}, is rounding, not root choice ((d): the "
+        "quartic against the same root Newton-polished on its factor of eq 40, and the "
+        f"polished root against the exact X; inside the band the rounding is "
+        f"{n['max_abs_band_rounding']:.1e}). The compiled numerical solve of eq 25 and the "
+        f"exact closed form differ by at most {n['max_abs_numerical_minus_exact']:.1e}. "
+        "Differs from the paper: the root labels X1..X4 follow this project's sign "
+        "convention of eq 43 (the paper's eq 43 is missing; see docs/xfactor.md); the "
+        "paper's numerical X came from MATLAB fsolve, here from a compiled bracketed solve; "
+        "no parameter of the assumed rig enters this figure."
     )
     return title, cap
 
@@ -248,11 +259,16 @@ def _caption_fig14(d: dict) -> tuple[str, str]:
         f"{n['steady_window_s'][1]:g} s, of {g['steady_velocity_mm_s']:.3f} mm/s (generalised, "
         f"exact X) and {f['steady_velocity_mm_s']:.3f} mm/s (fundamental); peak "
         f"{g['peak_velocity_mm_s']:.1f} and {f['peak_velocity_mm_s']:.1f} mm/s ((b): the "
-        "start of the step, where the hydraulic resonance rings). With the valve at its null "
-        f"before and after the step the piston creeps at {g['creep_velocity_mm_s']:.2f} mm/s"
-        f" (fundamental: {f['creep_velocity_mm_s']:.2f} mm/s, mean over "
-        f"{n['creep_window_s'][0]:g}–{n['creep_window_s'][1]:g} s): the spool's null is not "
-        "the hydraulic null s* of an asymmetric cylinder. Differs from "
+        "start of the step, where the hydraulic resonance rings). With the valve back at its "
+        "null the piston creeps ((c)): the spool's null is not the hydraulic null s* of an "
+        f"asymmetric cylinder. Settled (mean over {n['creep_window_s'][0]:g}–"
+        f"{n['creep_window_s'][1]:g} s) the creep is {g['creep_velocity_mm_s']:.4f} mm/s "
+        f"(generalised) against {f['creep_velocity_mm_s']:.4f} mm/s (fundamental), "
+        f"{100 * (n['creep_ratio_generalised_fundamental'] - 1):.1f} % apart; over "
+        f"{n['creep_early_window_s'][0]:g}–{n['creep_early_window_s'][1]:g} s the fundamental "
+        f"model is still settling ({f['creep_velocity_early_mm_s']:.4f} mm/s, "
+        f"{100 * (n['creep_ratio_early'] - 1):.0f} % apart): its chamber pressures change "
+        "only as fast as the underlap flows compress the oil. Differs from "
         "the paper: no experimental trace and no Fortran result is available, so the two "
         "models of this library stand in for (a)-(c); the paper gives neither the command "
         "nor the load, friction and valve dynamics, so the transient shape is the assumed "
@@ -268,8 +284,9 @@ def _caption_fig15(d: dict) -> tuple[str, str]:
     cap = (
         "Reproduces the paper's Fig 15 (90 mm/s load pressure: (a) Simulink, (b) Fortran, "
         f"(c) experiment). Case: {case.why} (the same run as Fig 14, {n['volts']:.4f} V). "
-        "Shown: PLE = (P1·A1 − P2·A2)/AE of both models, with P1 and P2 thin; (b) the start "
-        "of the step. Measured: "
+        "Shown: PLE = (P1·A1 − P2·A2)/AE (thick) and the chamber pressures P1 and P2 (thin, "
+        "each its own colour) of both models (solid: generalised, dashed: fundamental); "
+        "(b) the start of the step. Measured: "
         f"steady PLE {g['steady_ple_bar']:.2f} bar (generalised) and {f['steady_ple_bar']:.2f}"
         f" bar (fundamental), with P1/P2 = {g['steady_p1_bar']:.2f}/{g['steady_p2_bar']:.2f} "
         f"bar; PLE peaks at {g['peak_ple_bar']:.2f} / {f['peak_ple_bar']:.2f} bar during the "
@@ -284,31 +301,35 @@ def _caption_fig15(d: dict) -> tuple[str, str]:
 
 
 _FIG16_18 = {
-    "fig16": ("Fig 16", "Square wave: velocity, numerical and exact X overlaid",
+    "fig16": ("Fig 16", "Square wave: velocity with every X method",
               "(a) analytical and (b) numerical solve of the square-wave velocity", "v"),
-    "fig17": ("Fig 17", "Sawtooth: velocity, numerical and exact X overlaid",
+    "fig17": ("Fig 17", "Sawtooth: velocity with every X method",
               "(a) analytical and (b) numerical solve of the sawtooth velocity", "v"),
-    "fig18": ("Fig 18", "Sine inside a 20 % underlap: chamber pressures, numerical and "
-              "exact X overlaid",
+    "fig18": ("Fig 18", "Sine inside a 20 % underlap: chamber pressures with every X method",
               "(a) numerical and (b) analytical solve of the chamber pressures with the "
               "valve travelling within the underlap", "p"),
 }
 
 
+def _diff_text(dd: dict, quantity: str) -> str:
+    if quantity == "v":
+        return (f"final position {dd['final_x_um']:.2g} µm, velocity up to "
+                f"{dd['max_v_mm_s']:.2g} mm/s")
+    return (f"final position {dd['final_x_um']:.2g} µm, P1 up to {dd['max_p1_bar']:.2g} bar, "
+            f"P2 up to {dd['max_p2_bar']:.2g} bar")
+
+
 def _caption_fig16_18(key: str, d: dict) -> tuple[str, str]:
     n, case = d["numbers"], d["case"]
     paper_fig, title, paper_what, quantity = _FIG16_18[key]
+    df = n["differences"]
     if quantity == "v":
-        same = (f"max |Δv| = {n['max_abs_v_numerical_minus_exact_mm_s']:.2e} mm/s, max |ΔX| = "
-                f"{n['max_abs_X_numerical_minus_exact']:.2e}")
         fund = (f"the fundamental model differs from the generalised one by up to "
                 f"{n['max_abs_v_fundamental_minus_generalised_mm_s']:.2f} mm/s, in the "
                 "transients after the spool crosses the underlap")
-        shown = "the piston velocity"
+        shown = (f"the piston velocity ({n['extending_velocity_mm_s']:.1f} mm/s extending, "
+                 f"{n['retracting_velocity_mm_s']:.1f} mm/s retracting at most)")
     else:
-        same = (f"max |ΔP1| = {n['max_abs_p1_numerical_minus_exact_bar']:.2e} bar, max |ΔP2| "
-                f"= {n['max_abs_p2_numerical_minus_exact_bar']:.2e} bar, max |ΔX| = "
-                f"{n['max_abs_X_numerical_minus_exact']:.2e}")
         fund = (f"the fundamental model differs from the generalised one by up to "
                 f"{n['max_abs_p1_fundamental_minus_generalised_bar']:.2f} bar (P1) and "
                 f"{n['max_abs_p2_fundamental_minus_generalised_bar']:.2f} bar (P2)")
@@ -317,21 +338,30 @@ def _caption_fig16_18(key: str, d: dict) -> tuple[str, str]:
                  f"{n['p2_range_bar'][1]:.1f} bar)")
     zoom = n.get("zoom_s")
     if zoom is None:
-        panels = "(b) the spool position in units of the underlap"
+        panels = ("(b) the difference from the exact X; (c) the spool position in units of "
+                  "the underlap")
     else:
-        panels = (f"(b) a zoom on {zoom[0]:g}–{zoom[1]:g} s, where the spool crosses the "
-                  "underlap; (c) the spool position in units of the underlap")
+        where = ("where the spool enters the underlap" if n["time_share_inside_underlap"] < 1
+                 else "where the spool crosses the eq 48 band and the quartic's error peaks")
+        panels = (f"(b) a zoom on {zoom[0]:g}–{zoom[1]:g} s, {where}; (c) the difference "
+                  "from the exact X; (d) the spool position in units of the underlap")
     cap = (
         f"Reproduces the paper's {paper_fig} ({paper_what}; timed in Table 3). Case: "
-        f"{case.why}. Shown: (a) {shown} of the generalised model with the exact X (solid) "
-        "and with the numerical X of eq 25 (dashed) drawn over each other, and the "
-        f"fundamental model (dotted); {panels} "
-        f"(u = {n['underlap_um']:.1f} µm). Measured: the two X methods coincide ({same}, on a "
-        f"common {n['output_dt_s'] * 1e3:g} ms output grid); {fund}; the spool is inside the "
-        f"underlap {100 * n['time_share_inside_underlap']:.1f} % of the time. Differs from "
-        "the paper: the paper shows the two solves side by side, here they are overlaid; "
-        "the signal amplitude and frequency are chosen from the paper's text (see the case); "
-        f"{_SOLVER_NOTE}; no experimental trace; {_PRESET_NOTE}."
+        f"{case.why}. Shown: (a) {shown} of the generalised model with each X method — the "
+        "paper's reference (numerical solve of eq 25), the paper's analytical method "
+        "(Ferrari's quartic with the eq 48 root rule, in float64), the same root "
+        "Newton-polished (the paper's method without its rounding) and the exact closed "
+        f"form — and of the fundamental model; {panels} (u = {n['underlap_um']:.1f} µm). "
+        f"Measured against the exact X, on a common {n['output_dt_s'] * 1e3:g} ms grid: "
+        f"numerical: {_diff_text(df['numerical'], quantity)} (round-off); the paper's "
+        f"quartic + eq 48: {_diff_text(df['quartic'], quantity)}, of which rounding "
+        f"(quartic − polished) {_diff_text(df['rounding'], quantity)} and root choice "
+        f"(polished − exact, the eq 48 band) {_diff_text(df['root_choice'], quantity)}; "
+        f"{fund}; the spool is inside the underlap "
+        f"{100 * n['time_share_inside_underlap']:.1f} % of the time. Differs from the "
+        "paper: the paper shows two solves side by side, here all are overlaid and "
+        "differenced; the signal's amplitude, frequency and duration are reconstructions "
+        f"(see the case); {_SOLVER_NOTE}; no experimental trace; {_PRESET_NOTE}."
     )
     return title, cap
 
@@ -468,6 +498,12 @@ def build_report(
         "table1": {"rows": t1["rows"], **t1["numbers"]},
         "table2": {"rows": t2["rows"], **t2["numbers"]},
         "table3": {"rows": t3["rows"], "summary": t3["summary"], **t3["numbers"]},
+        "not_given": list(C.cases.NOT_GIVEN),
+        "cases": [{"name": c.name, "figure": c.figure, "why": c.why,
+                   "from_paper": "; ".join(c.from_paper),
+                   "reconstructed": "; ".join(c.reconstructed),
+                   "example": f"examples/{c.example}" if c.example else None}
+                  for c in (f() for f in C.cases.ALL_CASES)],
         "figures": {
             info.key: {
                 "file": info.file, "paper": info.paper, "title": info.title,

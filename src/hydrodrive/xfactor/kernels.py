@@ -38,7 +38,7 @@ NUMERICAL_MAXITER = 100
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def x_exact(av1: float, av2: float, gamma: float) -> float:
-    """X by the exact closed form (SPEC §4.3): the larger root of the right factor of eq 40.
+    """X by the exact closed form (docs/xfactor.md): the larger root of the right factor of eq 40.
 
     Returns
     -------
@@ -267,7 +267,7 @@ def x_quartic(av1: float, av2: float, gamma: float) -> float:
 def x_quartic_exact(av1: float, av2: float, gamma: float) -> float:
     """X by the Ferrari roots of eq 42 chosen at the exact switch s* = -(√γ-1)/(√γ+1).
 
-    Equivalently X4 for r = av1/av2 < 1/√γ and X1 above (SPEC §4.4); for γ < 1, X1 below
+    Equivalently X4 for r = av1/av2 < 1/√γ and X1 above (docs/xfactor.md); for γ < 1, X1 below
     and X4 above.
     """
     t = math.sqrt(gamma)

@@ -1,4 +1,4 @@
-"""The paper's quartic route (eqs 30-45, 48) and the exact root switch (SPEC §4.4)."""
+"""The paper's quartic route (eqs 30-45, 48) and the exact root switch (docs/xfactor.md)."""
 
 from __future__ import annotations
 
@@ -90,7 +90,7 @@ def eq48_share(gamma: Any) -> Any:
 
 @dataclass(frozen=True)
 class RootSwitch:
-    """Where the Ferrari roots X4 and X1 swap (SPEC §4.4), for one area ratio.
+    """Where the Ferrari roots X4 and X1 swap (docs/xfactor.md), for one area ratio.
 
     Attributes
     ----------

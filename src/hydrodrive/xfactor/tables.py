@@ -7,10 +7,11 @@ the reproduce report.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
-from hydrodrive.errors import ParameterError
+from hydrodrive.errors import ModelValidityWarning, ParameterError
 from hydrodrive.xfactor import paper
 from hydrodrive.xfactor.core import METHODS, check_gamma, x_factor
 from hydrodrive.xfactor.quartic import eq48_share, quartic_roots, root_switch
@@ -24,7 +25,7 @@ def _check_underlap(underlap: float) -> float:
 
 
 def port_openings(xs: np.ndarray, underlap: float) -> tuple[np.ndarray, np.ndarray]:
-    """Openings per unit area gradient of a symmetric underlapped valve (SPEC §1, eq 46).
+    """Openings per unit area gradient of a symmetric underlapped valve (paper eq 46).
 
     ``Av1 = max(xs + u, 0)``, ``Av2 = max(u - xs, 0)`` [m] (times w gives [m^2]).
     """
@@ -75,7 +76,9 @@ def table1(
         published = False
     xs = xs_paper if points is None and u == paper.UNDERLAP else s * u
     av1, av2 = port_openings(xs, u)
-    xs_by = {m: x_factor(av1, av2, g, m) for m in METHODS}
+    with warnings.catch_warnings():  # a table shows every method, in range or not
+        warnings.simplefilter("ignore", ModelValidityWarning)
+        xs_by = {m: x_factor(av1, av2, g, m) for m in METHODS}
     sw = root_switch(g)
     s48 = 1.0 - 2.0 * eq48_share(g)
     retract, extend = ("X4", "X1") if g > 1.0 else ("X1", "X4")
@@ -136,7 +139,8 @@ def table2() -> list[dict]:
 
 
 def fig11_data(
-    gamma: float = paper.GAMMA, underlap: float = paper.UNDERLAP, n: int = 401
+    gamma: float = paper.GAMMA, underlap: float = paper.UNDERLAP, n: int = 401,
+    n_band: int = 2001,
 ) -> dict[str, np.ndarray]:
     """The data of the paper's Fig 11: the four Ferrari roots and the physical X.
 
@@ -149,26 +153,49 @@ def fig11_data(
     n : int
         Number of positions over the open interval (-u, u) (the ends, where eq 40 has
         r = 0 or ∞, are left out).
+    n_band : int
+        Number of positions over the eq 48 band between the exact switch s* and eq 48's
+        switch s_48 (both ends included), where the paper's rule takes the wrong root: a
+        grid of n points over the underlap has few or none inside it (it is 0.18 % of the
+        underlap wide at the paper's γ).
 
     Returns
     -------
     dict of numpy.ndarray
         ``xs_mm`` [mm], ``s`` [-], ``roots`` (n, 4) complex [-], ``X_exact``,
-        ``X_numerical``, ``X_quartic`` [-], and ``s_star``, ``s_eq48`` [-] (0-d arrays).
+        ``X_numerical``, ``X_quartic``, ``X_quartic_polished`` [-]; the band:
+        ``band_s`` [-], ``band_xs_mm`` [mm], ``band_X_exact``, ``band_X_quartic``,
+        ``band_X_quartic_polished`` [-]; and ``s_star``, ``s_eq48`` [-] (0-d arrays).
     """
     g = float(check_gamma(gamma))
     u = _check_underlap(underlap)
     if int(n) < 2:
         raise ParameterError("n", n, "must be an integer >= 2")
+    if int(n_band) < 2:
+        raise ParameterError("n_band", n_band, "must be an integer >= 2")
     s = np.linspace(-1.0, 1.0, int(n) + 2)[1:-1]
     av1, av2 = port_openings(s * u, u)
+    s_star = root_switch(g).s_star
+    s48 = 1.0 - 2.0 * eq48_share(g)
+    sb = np.linspace(min(s_star, s48), max(s_star, s48), int(n_band))
+    b1, b2 = port_openings(sb * u, u)
+    with warnings.catch_warnings():  # outside eq 48's range the quartic warns: shown anyway
+        warnings.simplefilter("ignore", ModelValidityWarning)
+        quartic = {m: (x_factor(av1, av2, g, m), x_factor(b1, b2, g, m))
+                   for m in ("quartic", "quartic-polished")}
     return {
         "xs_mm": s * u * 1e3,
         "s": s,
         "roots": quartic_roots(av1, av2, g),
         "X_exact": x_factor(av1, av2, g, "exact"),
         "X_numerical": x_factor(av1, av2, g, "numerical"),
-        "X_quartic": x_factor(av1, av2, g, "quartic"),
-        "s_star": np.asarray(root_switch(g).s_star),
-        "s_eq48": np.asarray(1.0 - 2.0 * eq48_share(g)),
+        "X_quartic": quartic["quartic"][0],
+        "X_quartic_polished": quartic["quartic-polished"][0],
+        "band_s": sb,
+        "band_xs_mm": sb * u * 1e3,
+        "band_X_exact": x_factor(b1, b2, g, "exact"),
+        "band_X_quartic": quartic["quartic"][1],
+        "band_X_quartic_polished": quartic["quartic-polished"][1],
+        "s_star": np.asarray(s_star),
+        "s_eq48": np.asarray(s48),
     }

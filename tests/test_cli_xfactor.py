@@ -141,3 +141,49 @@ def test_cli_module_imports_only_typer():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.stdout.strip() == "False", out.stderr
+
+
+def test_underlap_takes_a_unit_and_bare_numbers_are_um(capsys):
+    outs = []
+    for text in ("4.5 um", "0.0045 mm", "4.5"):
+        code, out, err = run(capsys, "xfactor", "table", "--underlap", text, "--format", "json")
+        assert code in (0, None), err
+        outs.append(json.loads(out))
+    assert outs[0] == outs[1] == outs[2]
+    assert outs[0][0]["xs_mm"] == pytest.approx(-0.0045)
+    code, _, err = run(capsys, "xfactor", "plot", "-o", "x.png", "--underlap", "4.5 bar")
+    assert code == 2 and "--underlap" in err and "length" in err
+
+
+def test_plot_format_follows_the_suffix(capsys, tmp_path):
+    svg = tmp_path / "fig.svg"
+    code, _, err = run(capsys, "xfactor", "plot", "-o", str(svg), "--points", "41",
+                       "--gamma", "3", "--underlap", "10 um")
+    assert code in (0, None), err
+    head = svg.read_bytes()[:200]
+    assert b"<svg" in head or b"<?xml" in head
+    assert not head.startswith(b"\x89PNG")
+    code, _, err = run(capsys, "xfactor", "plot", "-o", str(tmp_path / "fig.jpg"))
+    assert code == 2 and ".svg" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.svg"]
+
+
+def test_plot_leaves_the_matplotlib_session_alone_and_draws_in_um(tmp_path):
+    code = (
+        "import matplotlib; matplotlib.use('pdf'); "
+        "from hydrodrive.xfactor.plot import plot_fig11, fig11_figure; "
+        "from hydrodrive.xfactor import fig11_data; "
+        f"plot_fig11({str(tmp_path / 'f.png')!r}, 3.0, 10e-6, 41); "
+        "print(matplotlib.get_backend()); "
+        "fig = fig11_figure(fig11_data(3.0, 10e-6, 41), 3.0, 10e-6); "
+        "fig.canvas.draw() if hasattr(fig.canvas, 'draw') else None; "
+        "print(max(len(ax.get_xticks()) for ax in fig.axes)); "
+        "print(set(ax.get_xlabel() for ax in fig.axes))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    backend, nticks, labels = out.stdout.strip().splitlines()
+    assert backend == "pdf"  # plot_fig11 did not switch the user's backend to Agg
+    assert int(nticks) <= 8  # at most 6 intervals: the labels do not overlap
+    assert "µm" in labels and "mm]" not in labels

@@ -16,6 +16,8 @@ xfactor_app = typer.Typer(
 
 _PAPER_GAMMA = 11.43 / 5.8
 _FORMATS = ("table", "csv", "json")
+_UNDERLAP_HELP = ('Valve underlap u, > 0: a length with its unit ("4.5 um", "0.0045 mm"); '
+                  "a bare number is in µm.")
 _FORMAT_HELP = "Output: table (rich, for a terminal), csv or json (for scripts)."
 
 
@@ -34,6 +36,23 @@ def _check_positive(option: str, value: float, unit: str = "") -> float:
         from hydrodrive.errors import ParameterError
 
         raise ParameterError(option, value, "must be finite and > 0", unit)
+    return value
+
+
+def _underlap_m(text: str) -> float:
+    """``--underlap`` in metres: a quantity with a length unit, or a bare number in µm."""
+    import math
+
+    from hydrodrive.errors import ParameterError
+
+    try:
+        value = float(text) * 1e-6  # a bare number: the option's documented unit, µm
+    except ValueError:
+        from hydrodrive.scenario.units import parse_quantity
+
+        value = parse_quantity(text, "m", "--underlap")
+    if not (math.isfinite(value) and value > 0.0):
+        raise ParameterError("--underlap", text, "must be finite and > 0", "(µm if bare)")
     return value
 
 
@@ -80,7 +99,7 @@ def emit(rows: list[dict], columns: list[tuple[str, str, str]], fmt: str, title:
 @xfactor_app.command("table")
 def table(
     gamma: float = typer.Option(_PAPER_GAMMA, "--gamma", help="Area ratio A1/A2 [-], > 0."),
-    underlap: float = typer.Option(4.5, "--underlap", help="Valve underlap u [µm], > 0."),
+    underlap: str = typer.Option("4.5 um", "--underlap", help=_UNDERLAP_HELP),
     points: int = typer.Option(
         None, "--points", help="N evenly spaced positions over [-u, u] instead of the paper's 15."
     ),
@@ -89,18 +108,24 @@ def table(
     """Table 1: X against spool displacement by every method, beside the paper's value."""
     _check_format(fmt)
     _check_positive("--gamma", gamma)
-    _check_positive("--underlap", underlap, "µm")
+    u = _underlap_m(underlap)
     if points is not None and points < 2:
         from hydrodrive.errors import ParameterError
 
         raise ParameterError("--points", points, "must be an integer >= 2")
+    import warnings
+
+    from hydrodrive.errors import ModelValidityWarning
     from hydrodrive.xfactor import table1
 
-    rows = table1(gamma, underlap * 1e-6, points)
+    with warnings.catch_warnings():  # the table shows every method, each column labelled
+        warnings.simplefilter("ignore", ModelValidityWarning)
+        rows = table1(gamma, u, points)
     cols = [
         ("xs_mm", "xs (mm)", ".6f"),
         ("X_exact", "exact", ".10f"),
         ("X_quartic", "quartic (eq 48)", ".10f"),
+        ("X_quartic-polished", "quartic (eq 48) polished", ".10f"),
         ("X_quartic-exact", "quartic-exact", ".10f"),
         ("X_numerical", "numerical", ".10f"),
         ("quartic_root", "eq 48 root", ""),
@@ -112,7 +137,7 @@ def table(
             ("paper_root", "paper root", ""),
             ("rel_err_exact", "exact vs paper", ".1e"),
         ]
-    emit(rows, cols, fmt, f"Table 1: X factor, γ = {gamma:.6g}, u = {underlap:g} µm")
+    emit(rows, cols, fmt, f"Table 1: X factor, γ = {gamma:.6g}, u = {u * 1e6:g} µm")
 
 
 @xfactor_app.command("roots")
@@ -137,14 +162,17 @@ def roots(fmt: str = typer.Option("table", "--format", help=_FORMAT_HELP)) -> No
 
 @xfactor_app.command("plot")
 def plot(
-    output: str = typer.Option(..., "-o", "--output", help="PNG file to write."),
+    output: str = typer.Option(
+        ..., "-o", "--output", help="File to write: .png, .svg or .pdf (format from the suffix)."
+    ),
     gamma: float = typer.Option(_PAPER_GAMMA, "--gamma", help="Area ratio A1/A2 [-], > 0."),
-    underlap: float = typer.Option(4.5, "--underlap", help="Valve underlap u [µm], > 0."),
+    underlap: str = typer.Option("4.5 um", "--underlap", help=_UNDERLAP_HELP),
     points: int = typer.Option(401, "--points", help="Number of spool positions, >= 2."),
 ) -> None:
-    """Fig 11: the four Ferrari roots across the underlap (a) and the physical X (b)."""
+    """Fig 11: the four Ferrari roots (a), the physical X (b), the eq 48 band (c) and the
+    quartic's error, rounding and root choice (d); spool positions in µm."""
     _check_positive("--gamma", gamma)
-    _check_positive("--underlap", underlap, "µm")
+    u = _underlap_m(underlap)
     if points < 2:
         from hydrodrive.errors import ParameterError
 
@@ -156,9 +184,20 @@ def plot(
         from hydrodrive.errors import ParameterError
 
         raise ParameterError("--output", output, "its folder must exist")
-    from hydrodrive.xfactor.plot import plot_fig11
+    from hydrodrive.xfactor.plot import FORMATS, plot_fig11
 
-    path = plot_fig11(output, gamma, underlap * 1e-6, points)
+    if Path(output).suffix.lower().lstrip(".") not in FORMATS:
+        from hydrodrive.errors import ParameterError
+
+        raise ParameterError("--output", output, "must end in " + ", ".join(
+            "." + f for f in FORMATS) + " (the format is taken from the suffix)")
+    import warnings
+
+    from hydrodrive.errors import ModelValidityWarning
+
+    with warnings.catch_warnings():  # the figure shows the quartic at any γ, by design
+        warnings.simplefilter("ignore", ModelValidityWarning)
+        path = plot_fig11(output, gamma, u, points)
     typer.echo(f"wrote {path}")
 
 

@@ -106,66 +106,12 @@ def fig10(data: dict):
 
 
 def fig11(data: dict):
-    """(a) real parts of the four Ferrari roots X1..X4; (b) the physical X (exact, the
-    compiled numerical solve of eq 25 and the quartic with the eq 48 rule), with the exact
-    and the eq 48 switch points; (c) a zoom onto the eq 48 band, sampled densely; (d) the
-    quartic's error split into rounding and root choice, on a log scale."""
-    d = data["series"]
-    n = data["numbers"]
-    fig = _figure(10.0, 7.6)
-    axes = fig.subplot_mosaic([["a", "b"], ["c", "d"]])
-    ax_a, ax_b, ax_c, ax_d = (axes[k] for k in "abcd")
-    xs = d["xs_mm"] * 1e3  # µm
-    for i, ls in enumerate(["-", "--", "-.", ":"]):
-        ax_a.plot(xs, d["roots"][:, i].real, ls=ls, lw=1.3, label=f"X{i + 1}")
-    ax_b.plot(xs, d["X_exact"], color="C0", lw=1.8, label="exact closed form")
-    ax_b.plot(xs[::10], d["X_numerical"][::10], "o", color="C1", ms=3.0,
-              label="numerical (eq 25)")
-    ax_b.plot(xs, d["X_quartic"], color="C3", lw=0.9, ls="--", label="quartic + eq 48 rule")
-    bx = d["band_xs_mm"] * 1e3
-    ax_c.plot(bx, d["band_X_exact"], color="C0", lw=1.8, label="exact X (physical root)")
-    ax_c.plot(bx, d["band_X_quartic"], color="C3", lw=1.2, ls="--",
-              label="quartic + eq 48 (float64)")
-    ax_c.plot(bx[::40], d["band_X_quartic_polished"][::40], "s", color="C4", ms=3.0,
-              mfc="none", label="quartic + eq 48, polished")
-    for ax in (ax_a, ax_b, ax_c):
-        ax.axvline(n["xs_star_um"], color="k", lw=0.8, label="exact switch s*")
-        ax.axvline(n["xs_eq48_um"], color="r", lw=0.8, ls="--", label="eq 48 switch")
-        ax.set_xlabel("spool displacement xs [µm]")
-        ax.legend(fontsize=7)
-    pad = 0.15 * (n["xs_eq48_um"] - n["xs_star_um"])
-    ax_c.set_xlim(n["xs_star_um"] - pad, n["xs_eq48_um"] + pad)
-    from matplotlib.ticker import MaxNLocator
+    """Fig 11, drawn by :func:`hydrodrive.xfactor.plot.fig11_figure` (the figure
+    ``hydrodrive xfactor plot`` writes)."""
+    from hydrodrive.xfactor.plot import fig11_figure
 
-    ax_c.xaxis.set_major_locator(MaxNLocator(5))
-    g = n["gamma"]
-    lo, hi = 1.0, g * g
-    ax_a.set_ylim(lo - 0.5 * (hi - lo), hi + 0.5 * (hi - lo))
-    ax_b.set_ylim(ax_a.get_ylim())
-    ax_a.set_ylabel("X [-]")
-    ax_c.set_ylabel("X [-]")
-    ax_a.set_title(f"(a) the four roots of eq 42 (real parts), γ = {g:.4f}")
-    ax_b.set_title("(b) the physical X")
-    ax_c.set_title(f"(c) zoom: the eq 48 band, {n['band_points']} points "
-                   f"({n['grid_points_in_band']} of (b)'s {n['points']} fall in it)")
-    s_all = np.concatenate([d["s"], d["band_s"]])
-    order = np.argsort(s_all)
-    q = np.concatenate([d["X_quartic"], d["band_X_quartic"]])[order]
-    p = np.concatenate([d["X_quartic_polished"], d["band_X_quartic_polished"]])[order]
-    e = np.concatenate([d["X_exact"], d["band_X_exact"]])[order]
-    u_um = n["underlap_um"]
-    tiny = 1e-17
-    ax_d.semilogy(s_all[order] * u_um, np.abs(q - p) + tiny, color="C3", lw=0.9,
-                  label="rounding: |float64 quartic − polished|")
-    ax_d.semilogy(s_all[order] * u_um, np.abs(p - e) + tiny, color="C4", lw=1.2,
-                  label="root choice: |polished − exact|")
-    ax_d.set_ylim(1e-17, 1.0)
-    ax_d.set_xlabel("spool displacement xs [µm]")
-    ax_d.set_ylabel("|ΔX| [-]")
-    ax_d.set_title("(d) the quartic's error: rounding and root choice")
-    ax_d.legend(fontsize=7, loc="upper center")
-    _grid(ax_a, ax_b, ax_c, ax_d)
-    return fig
+    n = data["numbers"]
+    return fig11_figure(data["series"], n["gamma"], n["underlap_um"] * 1e-6)
 
 
 def _zoom_pair(w: float, h: float):

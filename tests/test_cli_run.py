@@ -88,7 +88,8 @@ def test_summary_equals_the_api(tmp_path: Path, capsys) -> None:
 def test_velocity_example_reaches_90_mm_per_s(tmp_path: Path, capsys) -> None:
     """The comment in velocity_90mms.toml: the 4.8 V step settles at about 90 mm/s."""
     out = tmp_path / "v90"
-    code, _, err = cli(["run", EXAMPLES / "velocity_90mms.toml", "-o", out, "-q"], capsys)
+    code, _, err = cli(["run", EXAMPLES / "velocity_90mms.toml", "-o", out, "-q",
+                        "--set", "simulation.t_end=1 s"], capsys)  # still inside the step
     assert code == 0, err
     v = json.loads((out / "summary.json").read_text())["final"]["v"]
     assert v == pytest.approx(0.090, rel=0.01)

@@ -518,3 +518,77 @@ def test_fig10_spool_settles_before_the_ramp_and_the_band_is_a_time_span() -> No
     assert twin.get_ylabel().startswith("spool xs")
     assert not twin.patches  # no ±u band drawn on the spool axis over the pressures
     assert len(fig.axes[1].patches) == 1  # the crossing, as a time span on (b)
+
+
+# -------------------------------------------------------------------- the examples
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _example_run(name: str, **kw):
+    from hydrodrive.scenario import load_scenario
+
+    s = load_scenario(EXAMPLES / name)
+    settings = {**s.settings, **kw}
+    return s, simulate(s.drive, s.command, s.t_end, model=settings["model"],
+                       x_factor=settings["x_factor"], rtol=settings["rtol"],
+                       output_dt=settings["output_dt"])
+
+
+def _numeric_fields(obj, prefix=""):
+    import dataclasses
+
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if dataclasses.is_dataclass(v):
+            yield from _numeric_fields(v, prefix + f.name + ".")
+        else:
+            yield prefix + f.name, v
+
+
+@pytest.mark.parametrize("make", [c for c in cases.ALL_CASES if c().example])
+def test_examples_are_the_report_cases(make) -> None:
+    from hydrodrive.scenario import load_scenario
+
+    case = make()
+    s = load_scenario(EXAMPLES / case.example)
+    assert s.t_end == case.t_end
+    assert s.settings["output_dt"] == (case.output_dt or C.FIG_OUTPUT_DT
+                                       if case.name != "velocity-90" else 1e-3)
+    for (key, a), (_, b) in zip(_numeric_fields(s.drive), _numeric_fields(case.drive),
+                                strict=True):
+        if isinstance(a, float) and isinstance(b, float):
+            assert a == pytest.approx(b, rel=1e-12, abs=0.0), key
+        else:
+            assert a == b, key
+    t = np.linspace(0.0, case.t_end, 20001)
+    np.testing.assert_allclose(s.command(t), case.command(t), rtol=1e-12, atol=0.0)
+
+
+def test_examples_claims() -> None:
+    """The numbers the examples' comments state, at the precision they are stated."""
+    _, r = _example_run("square.toml")
+
+    def at(res, t):
+        return int(np.searchsorted(res.t, t - 1e-9))
+
+    v_ext, v_ret = r.v[at(r, 0.49)] * 1e3, r.v[at(r, 0.99)] * 1e3
+    assert (round(v_ext, 1), round(v_ret, 1)) == (93.6, -65.9)
+    g = cases.GAMMA
+    assert abs(-v_ret / v_ext - 1 / np.sqrt(g)) < 0.02  # eqs 17-20, friction aside
+    assert round((r.x[at(r, 1.0)] - r.x[0]) * 1e3) == 14
+    assert round(r.x[-1] * 1e3, 1) == 152.8
+    _, r = _example_run("sawtooth.toml")
+    assert (round(r.x.min() * 1e3, 1), round(r.x.max() * 1e3, 1)) == (99.5, 145.6)
+    assert round(r.v.max() * 1e3, 1) == 139.9
+    _, r = _example_run("underlap_sine.toml")
+    _, q = _example_run("underlap_sine.toml", x_factor="quartic")
+    _, qp = _example_run("underlap_sine.toml", x_factor="quartic-polished")
+    assert [round(v / 1e5, 1) for v in (r.p1.min(), r.p1.max(), r.p2.min(), r.p2.max())] == [
+        12.0, 28.6, 20.0, 59.6]
+    assert 0.58 <= round(abs(q.x[-1] - r.x[-1]) * 1e6, 2) <= 0.70
+    assert round(abs(qp.x[-1] - r.x[-1]) * 1e6, 2) == 0.59
+    assert round(float(np.max(np.abs(q.p2 - r.p2))) / 1e5, 2) == 0.36
+    _, r = _example_run("velocity_90mms.toml")
+    assert round(C.steady_velocity(r) * 1e3, 2) == 90.00
+    assert round(C.steady_velocity(r, C.CREEP_WINDOW) * 1e3, 3) == 0.944
+    assert round(r.x[-1] * 1e3, 1) == 219.8

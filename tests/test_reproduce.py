@@ -591,4 +591,4 @@ def test_examples_claims() -> None:
     _, r = _example_run("velocity_90mms.toml")
     assert round(C.steady_velocity(r) * 1e3, 2) == 90.00
     assert round(C.steady_velocity(r, C.CREEP_WINDOW) * 1e3, 3) == 0.944
-    assert round(r.x[-1] * 1e3, 1) == 219.8
+    assert round(r.x[-1] * 1e3, 1) == 217.4

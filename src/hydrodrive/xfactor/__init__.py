@@ -5,6 +5,9 @@ Public API
 x_factor(av1, av2, gamma, method="exact")
     Vectorised X [-] (exact closed form, the paper's quartic in float64 and Newton-polished,
     quartic with the exact switch, compiled numerical solve of eq 25).
+x_factor_loaded(av1, av2, gamma, ple, ps, pt=0)
+    X of the loaded balance (eq 25 with the load pressure PLE kept): the generalised model's
+    steady state is then the fundamental model's.
 check_method(method, gamma, refuse=False), VALID_GAMMA
     The γ range each method is valid for; a warning (or, for the simulator, an error)
     outside it.
@@ -33,6 +36,7 @@ from hydrodrive.xfactor.kernels import (
     x_quartic_exact,
     x_quartic_polished,
 )
+from hydrodrive.xfactor.loaded import x_factor_loaded
 from hydrodrive.xfactor.quartic import RootSwitch, eq48_share, quartic_roots, root_switch
 from hydrodrive.xfactor.tables import fig11_data, table1, table2
 
@@ -54,6 +58,7 @@ __all__ = [
     "x_by_method",
     "x_exact",
     "x_factor",
+    "x_factor_loaded",
     "x_numerical",
     "x_quartic",
     "x_quartic_exact",

@@ -30,6 +30,7 @@ from hydrodrive.simulation import simulate
 PNG = b"\x89PNG\r\n\x1a\n"
 FILES = {"report.html", "report.md", "report.json", *(f for _, f, _ in FIGURES)}
 PAPER_FIGS = {"Fig 10", "Fig 11", "Fig 14", "Fig 15", "Fig 16", "Fig 17", "Fig 18"}
+EXTRA_FIGS = {"load"}  # beyond the paper: captions say "Extends the paper's ..."
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
@@ -139,6 +140,11 @@ def test_every_figure_embedded_and_captioned(html_doc, report) -> None:
         assert src.startswith("data:image/png;base64,")
         png = base64.b64decode(src.split(",", 1)[1])
         assert png == (report["out"] / fname).read_bytes()
+        assert "Differs from the paper" in fig["caption"] or key in EXTRA_FIGS
+        if key in EXTRA_FIGS:
+            assert fig["caption"].startswith(f"{paper} —")
+            assert "Extends the paper's" in fig["caption"]
+            continue
         m = re.search(r"Reproduces the paper's (Figs? \d+)", fig["caption"])
         assert m, fig["caption"][:200]
         assert m.group(1) == paper
@@ -158,7 +164,8 @@ def test_markdown_references_the_pngs(report) -> None:
         assert (report["out"] / ref).is_file()
     for key, _, paper in FIGURES:
         assert report["data"]["figures"][key]["caption"] in md
-        assert f"Reproduces the paper's {paper}" in md
+        if key not in EXTRA_FIGS:
+            assert f"Reproduces the paper's {paper}" in md
     for heading in ("Table 1", "Table 2", "Table 3"):
         assert f"## {heading}" in md
 
@@ -592,3 +599,27 @@ def test_examples_claims() -> None:
     assert round(C.steady_velocity(r) * 1e3, 2) == 90.00
     assert round(C.steady_velocity(r, C.CREEP_WINDOW) * 1e3, 3) == 0.944
     assert round(r.x[-1] * 1e3, 1) == 217.4
+
+
+@pytest.mark.slow
+def test_load_figure_numbers(report) -> None:
+    n = report["data"]["figures"]["load"]["numbers"]
+    st, sim = n["load"]["steady"], n["load"]["simulated"]
+    assert n["load"]["check_force_N"] == 1000.0
+    # +1000 N at null: the paper's X creeps at 0.672 mm/s against the fundamental 0.443
+    assert round(st["generalised_paper_x"]["creep_mm_s"], 3) == 0.672
+    assert round(st["fundamental"]["creep_mm_s"], 3) == 0.443
+    assert (round(st["generalised_paper_x"]["p1_bar"], 2),
+            round(st["fundamental"]["p1_bar"], 2)) == (29.76, 28.69)
+    # the loaded X puts the generalised steady state on the fundamental one
+    assert abs(st["generalised_loaded_x"]["creep_mm_s"] - st["fundamental"]["creep_mm_s"]) < 1e-5
+    assert n["load"]["max_abs_diff_loaded_x_vs_fundamental_mm_s"] < 1e-4
+    assert n["load"]["max_abs_diff_paper_x_vs_fundamental_mm_s"] > 0.1
+    # the steady-state equations are the simulator's: long runs agree to 0.5 %
+    for k in ("fundamental", "generalised_paper_x"):
+        assert sim[k]["creep_mm_s"] == pytest.approx(st[k]["creep_mm_s"], rel=5e-3)
+    # the X-rate term widens the square wave's gap (24 -> 63 mm/s), narrows the sine's
+    sq, sn = n["x_rate"]["square"]["max_abs_v_gap_mm_s"], n["x_rate"]["underlap-sine"][
+        "max_abs_v_gap_mm_s"]
+    assert (round(sq["without"]), round(sq["with"])) == (24, 63)
+    assert (round(sn["without"], 1), round(sn["with"], 1)) == (2.0, 1.7)

@@ -424,6 +424,138 @@ def compute_fig16_18() -> dict:
     return out
 
 
+# ------------------------------------------------------------------ beyond the paper
+LOAD_FORCES = np.linspace(-2000.0, 2000.0, 41)
+"""External forces [N] (opposing extension) of the creep-against-load figure."""
+LOAD_CHECK_FORCE = 1000.0
+"""The load [N] at which the steady states are checked against long simulations."""
+
+
+def _steady_creep(drive, force: float, model: str, x_of_ple=None) -> dict:
+    """Steady piston velocity [m/s] and pressures [Pa] with the valve at null, under the
+    external force ``force`` [N], from the model's own equations at rest (dv/dt = 0 and
+    dP/dt = 0): paper eqs 6-7 and 27 (fundamental), eqs 21-22, 23, 26 and 27 (generalised,
+    X = ``x_of_ple(PLE)``), with the simulator's kernels (orifice, friction, eqs 21-22)."""
+    from scipy.optimize import brentq
+
+    from hydrodrive.physics.actuator import chamber_pressures, load_flow
+    from hydrodrive.physics.load import friction
+    from hydrodrive.physics.orifice import orifice_flow
+
+    cy, fl, lo, po = drive.cylinder, drive.fluid, drive.load, drive.ports
+    ps = drive.supply.ps - drive.supply.pt
+    lap_pa, lap_bt, lap_at, lap_pb = po.edge_laps
+    w = po.w
+    av1, av2 = w * 0.5 * (lap_pa + lap_bt), w * 0.5 * (lap_at + lap_pb)  # spool at null
+    a1, a2 = cy.a1, cy.a2
+    ae, g = 0.5 * (a1 + a2), a1 / a2
+    static = lo.coulomb if lo.static is None else lo.static
+    cd, rho, ptr = fl.cd, fl.rho, fl.p_transition
+
+    def fric(v):
+        return friction(v, lo.coulomb, lo.viscous, static, lo.v_stribeck, lo.v_smooth)
+
+    def orf(a, dp):
+        return orifice_flow(a, dp, cd, rho, ptr)
+
+    if model == "fundamental":
+        def pressures(v):
+            p2 = brentq(lambda p: orf(av1, p) - orf(av2, ps - p) - a2 * v, -20 * ps, 20 * ps,
+                        xtol=1e-9)
+            p1 = brentq(lambda p: orf(av1, ps - p) - orf(av2, p) - a1 * v, -20 * ps, 20 * ps,
+                        xtol=1e-9)
+            return p1, p2
+
+        def resid(v):
+            p1, p2 = pressures(v)
+            return p1 * a1 - p2 * a2 - fric(v) - force
+    else:
+        def pressures(v):
+            ple = (fric(v) + force) / ae
+            return chamber_pressures(ple, x_of_ple(ple), g, ps)
+
+        def resid(v):
+            _, p2 = pressures(v)
+            return load_flow(av1, av2, p2, g, ps, cd, rho, ptr) - ae * v
+
+    v = brentq(resid, -5e-3, 5e-3, xtol=1e-13, rtol=1e-12)  # the underlap passes < 7 mm/s
+    p1, p2 = pressures(v)
+    return {"v": v, "p1": p1, "p2": p2}
+
+
+def compute_creep_vs_load(forces=None) -> dict:
+    """Creep at valve null against the external force: the fundamental model, the
+    generalised model with eq 25's X (the paper's), and with the loaded X
+    (:func:`hydrodrive.xfactor.x_factor_loaded`, which the simulator does not offer yet).
+
+    Steady states from the models' equations (:func:`_steady_creep`); the two models the
+    simulator runs are checked against long simulations at :data:`LOAD_CHECK_FORCE`.
+    """
+    from hydrodrive.presets import moog76_102
+    from hydrodrive.xfactor import x_factor, x_factor_loaded
+
+    d = moog76_102()
+    f = LOAD_FORCES if forces is None else np.asarray(forces, dtype=float)
+    g, ps, pt = d.gamma, d.supply.ps, d.supply.pt
+    lap = d.ports.edge_laps
+    av1, av2 = 0.5 * (lap[0] + lap[1]), 0.5 * (lap[2] + lap[3])
+    x0 = x_factor(av1, av2, g)
+    models = {
+        "fundamental": ("fundamental", None),
+        "generalised_paper_x": ("generalised", lambda ple: x0),
+        "generalised_loaded_x": ("generalised",
+                                 lambda ple: x_factor_loaded(av1, av2, g, ple, ps, pt)),
+    }
+    series = {k: [_steady_creep(d, float(fi), m, xf) for fi in f]
+              for k, (m, xf) in models.items()}
+    v = {k: np.array([r["v"] for r in rows]) for k, rows in series.items()}
+    p1 = {k: np.array([r["p1"] for r in rows]) for k, rows in series.items()}
+    i_chk = int(np.argmin(np.abs(f - LOAD_CHECK_FORCE)))
+    at = {k: {"creep_mm_s": float(v[k][i_chk]) * 1e3, "p1_bar": float(p1[k][i_chk]) / 1e5}
+          for k in models}
+    # the simulator's steady state, run long (3 s) at the check load, for the two it offers
+    from hydrodrive.simulation import simulate
+
+    dl = d.replace(**{"load.force": float(f[i_chk])})
+    sim = {}
+    for k, m in (("fundamental", "fundamental"), ("generalised_paper_x", "generalised")):
+        r = simulate(dl, 0.0, 3.0, model=m, output_dt=1e-3)
+        sim[k] = {"creep_mm_s": steady_velocity(r, (2.5, 3.0)) * 1e3,
+                  "p1_bar": float(np.mean(r.p1[r.t >= 2.5])) / 1e5}
+    gap = {k: float(np.max(np.abs(v[k] - v["fundamental"]))) * 1e3
+           for k in ("generalised_paper_x", "generalised_loaded_x")}
+    return {"numbers": {
+        "forces_N": [float(f[0]), float(f[-1])], "points": int(f.size),
+        "check_force_N": float(f[i_chk]), "steady": at, "simulated": sim,
+        "max_abs_diff_paper_x_vs_fundamental_mm_s": gap["generalised_paper_x"],
+        "max_abs_diff_loaded_x_vs_fundamental_mm_s": gap["generalised_loaded_x"],
+        "x_unloaded": float(x0),
+    }, "series": {"forces": f, "v": v, "p1": p1}}
+
+
+def compute_x_rate() -> dict:
+    """The optional X-rate term (docs/models.md) on the square wave and the underlap sine:
+    the largest velocity gap to the fundamental model without and with it."""
+    out = {}
+    for factory in (cases.square, cases.underlap_sine):
+        case = factory()
+        fu = run_case(case, "fundamental")
+        gaps = {}
+        runs = {}
+        for x_rate in (False, True):
+            from hydrodrive.simulation import simulate
+
+            r = simulate(case.drive, case.command, case.t_end, model="generalised",
+                         x_rate=x_rate, output_dt=FIG_OUTPUT_DT)
+            runs[x_rate] = r
+            gaps["with" if x_rate else "without"] = _max_abs(r.v, fu.v, 1e-3)
+        i = int(np.argmax(np.abs(runs[True].v - fu.v)))
+        out[case.name] = {"max_abs_v_gap_mm_s": gaps, "t_of_max_gap_s": float(fu.t[i]),
+                          "series": {"t": fu.t, "fundamental": fu.v, "without": runs[False].v,
+                                     "with": runs[True].v}}
+    return out
+
+
 def preset_summary(name: str = "moog76-102") -> dict:
     """Provenance of the preset the cases use: how many values are the paper's."""
     from hydrodrive import presets

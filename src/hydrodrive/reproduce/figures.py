@@ -11,7 +11,7 @@ import io
 
 import numpy as np
 
-__all__ = ["DPI", "fig10", "fig11", "fig14", "fig15", "fig16_18", "png_bytes"]
+__all__ = ["DPI", "fig10", "fig11", "fig14", "fig15", "fig16_18", "fig_load", "png_bytes"]
 
 DPI = 110
 """Resolution of the PNG files [dots per inch]."""
@@ -271,4 +271,58 @@ def fig16_18(data: dict, *, quantity: str, title: str):
     ax_s.set_title(("(d)" if zoom is not None else "(c)") + " spool position", fontsize=9)
     ax_s.legend(fontsize=7, loc="upper right")
     _grid(ax, ax_d, ax_s)
+    return fig
+
+
+def fig_load(data: dict):
+    """Beyond the paper: (a) creep at valve null against the external force, fundamental
+    model and generalised model with eq 25's X and with the loaded X; (b) the generalised
+    model's difference from the fundamental one; (c) the square wave around the switch
+    where the optional X-rate term widens the gap to the fundamental model."""
+    load, xr = data["load"], data["x_rate"]
+    f = load["series"]["forces"]
+    v = load["series"]["v"]
+    fig = _figure(10.0, 7.4)
+    axes = fig.subplot_mosaic([["a", "b"], ["c", "c"]], height_ratios=[1, 1])
+    ax_a, ax_b, ax_c = axes["a"], axes["b"], axes["c"]
+    styles = {"fundamental": ({"color": "0.2", "lw": 1.6, "ls": "-"}, "fundamental model"),
+              "generalised_paper_x": ({"color": "C3", "lw": 1.3, "ls": "--"},
+                                      "generalised, eq 25's X (the paper's)"),
+              "generalised_loaded_x": ({"color": "C0", "lw": 1.0, "ls": "-", "marker": "o",
+                                        "ms": 3}, "generalised, loaded X")}
+    for k, (st, lab) in styles.items():
+        ax_a.plot(f, v[k] * 1e3, **st, label=lab)
+    ax_a.axhline(0.0, color="k", lw=0.5)
+    ax_a.set_xlabel("external force opposing extension [N]")
+    ax_a.set_ylabel("creep velocity at valve null [mm/s]")
+    ax_a.set_title("(a) creep at null against load (steady state)")
+    ax_a.legend(fontsize=7)
+    tiny = 1e-9
+    for k in ("generalised_paper_x", "generalised_loaded_x"):
+        st, lab = styles[k]
+        ax_b.semilogy(f, np.abs(v[k] - v["fundamental"]) * 1e3 + tiny, **st, label=lab)
+    ax_b.set_xlabel("external force opposing extension [N]")
+    ax_b.set_ylabel("|creep − fundamental| [mm/s]")
+    ax_b.set_title("(b) difference from the fundamental model")
+    ax_b.legend(fontsize=7)
+    sq = xr["square"]
+    t = sq["series"]["t"]
+    t0 = sq["t_of_max_gap_s"]
+    sel = (t >= t0 - 0.02) & (t <= t0 + 0.06)
+    ax_c.plot(t[sel], sq["series"]["fundamental"][sel] * 1e3, **_FUND, label="fundamental model")
+    ax_c.plot(t[sel], sq["series"]["without"][sel] * 1e3, **_EXACT,
+              label="generalised (the paper's eq 23)")
+    ax_c.plot(t[sel], sq["series"]["with"][sel] * 1e3, color="C3", lw=1.1, ls="--",
+              label="generalised with the X-rate term")
+    ax_c.set_xlabel("time [s]")
+    ax_c.set_ylabel("velocity [mm/s]")
+    g = sq["max_abs_v_gap_mm_s"]
+    ax_c.set_title(f"(c) square wave at a switch: largest gap to the fundamental model "
+                   f"{g['without']:.0f} mm/s, with the X-rate term {g['with']:.0f} mm/s")
+    from matplotlib.ticker import MaxNLocator
+
+    for ax in (ax_a, ax_b):
+        ax.xaxis.set_major_locator(MaxNLocator(5))
+    ax_c.legend(fontsize=7)
+    _grid(ax_a, ax_b, ax_c)
     return fig

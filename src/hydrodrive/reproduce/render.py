@@ -285,6 +285,7 @@ def render_html(data: dict, figures: Sequence, pngs: dict[str, bytes]) -> str:
         fig_section(["fig14", "fig15"], "Figs 14-15 — the 90 mm/s test"),
         fig_section(["fig16", "fig17", "fig18"],
                     "Figs 16-18 — square, sawtooth and underlap sine"),
+        fig_section(["load"], "Beyond the paper — the X factor under load"),
         table_section("cases"),
         table_section("table3"),
         table_section("table3-rows"),
@@ -334,6 +335,7 @@ def render_markdown(data: dict, figures: Sequence) -> str:
     fig_section(["fig11"], "Fig 11 — the four roots")
     fig_section(["fig14", "fig15"], "Figs 14-15 — the 90 mm/s test")
     fig_section(["fig16", "fig17", "fig18"], "Figs 16-18 — square, sawtooth and underlap sine")
+    fig_section(["load"], "Beyond the paper — the X factor under load")
     table_section("cases")
     table_section("table3")
     table_section("table3-rows")

@@ -40,6 +40,7 @@ FIGURES = (
     ("fig16", "fig16.png", "Fig 16"),
     ("fig17", "fig17.png", "Fig 17"),
     ("fig18", "fig18.png", "Fig 18"),
+    ("load", "load.png", "Beyond the paper"),
 )
 
 _PRESET_NOTE = ("most rig values are assumed (see `hydrodrive presets moog76-102`): the "
@@ -366,12 +367,57 @@ def _caption_fig16_18(key: str, d: dict) -> tuple[str, str]:
     return title, cap
 
 
+def _caption_load(d: dict) -> tuple[str, str]:
+    n = d["load"]["numbers"]
+    st, sim = n["steady"], n["simulated"]
+    xr = d["x_rate"]
+    sq, sn = xr["square"]["max_abs_v_gap_mm_s"], xr["underlap-sine"]["max_abs_v_gap_mm_s"]
+    f = n["check_force_N"]
+    title = "Beyond the paper: the X factor under load, and the X-rate term"
+    cap = (
+        "Extends the paper's eq 25, which is the zero-load balance (PLE = 0): under a load "
+        "inside the underlap the generalised model's steady state then parts from the "
+        "fundamental model's. (a) Creep at valve null (the preset's rig and friction) "
+        f"against an external force from {n['forces_N'][0]:g} to {n['forces_N'][1]:g} N, "
+        "from each model's steady-state equations: the fundamental model; the generalised "
+        "model with eq 25's X (the paper's, what the simulator runs); and with the X of the "
+        "loaded balance — eq 25 with P1, P2 of eqs 21-22 at PLE ≠ 0 "
+        "(`hydrodrive.xfactor.x_factor_loaded`; it has no quadratic closed form like the "
+        "unloaded X, docs/xfactor.md). At "
+        f"{f:+g} N: {st['generalised_paper_x']['creep_mm_s']:.3f} mm/s with the paper's X "
+        f"against {st['fundamental']['creep_mm_s']:.3f} mm/s (fundamental), P1 "
+        f"{st['generalised_paper_x']['p1_bar']:.2f} against "
+        f"{st['fundamental']['p1_bar']:.2f} bar; the loaded X gives "
+        f"{st['generalised_loaded_x']['creep_mm_s']:.3f} mm/s and "
+        f"{st['generalised_loaded_x']['p1_bar']:.2f} bar. Long simulations at {f:g} N "
+        f"agree ({sim['generalised_paper_x']['creep_mm_s']:.3f} and "
+        f"{sim['fundamental']['creep_mm_s']:.3f} mm/s over 2.5–3 s). (b) Over the whole "
+        "range the paper's X is off by up to "
+        f"{n['max_abs_diff_paper_x_vs_fundamental_mm_s']:.2f} mm/s, the loaded X by "
+        f"{n['max_abs_diff_loaded_x_vs_fundamental_mm_s']:.1e} mm/s (the laminar blend of "
+        "the simulator's orifice law, which the loaded balance leaves out). (c) The "
+        "optional X-rate term (the compressibility flow of the moving X that eqs 23-24 "
+        "leave out, docs/models.md) widens the square wave's largest velocity gap to the "
+        f"fundamental model from {sq['without']:.0f} to {sq['with']:.0f} mm/s; on the "
+        f"underlap sine it narrows it ({sn['without']:.2f} → {sn['with']:.2f} mm/s). The "
+        "term charges PLE with the compressibility flow of the whole pressure jump eqs "
+        "21-22 impose as X moves from 1 to γ², at the instant the spool crosses the "
+        "underlap (≈ 1 ms in the square wave). The chambers of the fundamental model never "
+        "make that jump at that speed: their common pressure level follows only as fast "
+        "as the small underlap flows compress the oil (Fig 10). The term is the right "
+        "correction when the pressures do follow eqs 21-22 (slow crossings, the sine); for "
+        "fast crossings it adds a flow the real chambers do not see. Not in the paper; "
+        f"{_PRESET_NOTE}."
+    )
+    return title, cap
+
+
 # ---------------------------------------------------------------------------- build
 class _Stages:
     """Maps the build's stages onto one ``progress(done, total, label)`` scale."""
 
     WEIGHTS = {"table1": 1, "table2": 1, "fig10": 1, "fig11": 1, "fig14_15": 3,
-               "fig16_18": 2, "table3": 8, "draw": 4, "write": 1}
+               "fig16_18": 2, "load": 2, "table3": 8, "draw": 4, "write": 1}
 
     def __init__(self, progress: Progress | None) -> None:
         self.progress = progress
@@ -450,6 +496,8 @@ def build_report(
     f11 = stage("fig11", "Fig 11 (the four roots)", C.compute_fig11)
     f14 = stage("fig14_15", "Figs 14-15 (tuning the 90 mm/s test)", C.compute_fig14_15)
     f16 = stage("fig16_18", "Figs 16-18 (square, sawtooth, underlap sine)", C.compute_fig16_18)
+    ld = stage("load", "beyond the paper (X under load, X-rate term)",
+               lambda: {"load": C.compute_creep_vs_load(), "x_rate": C.compute_x_rate()})
     t3 = stage("table3", "Table 3 (timing)", C.compute_table3, repeats,
                st.sub("table3", "Table 3"))
 
@@ -458,7 +506,8 @@ def build_report(
     st.report("drawing the figures")
     t0 = time.perf_counter()
     sources = {"fig10": (f10, _caption_fig10, F.fig10), "fig11": (f11, _caption_fig11, F.fig11),
-               "fig14": (f14, _caption_fig14, F.fig14), "fig15": (f14, _caption_fig15, F.fig15)}
+               "fig14": (f14, _caption_fig14, F.fig14), "fig15": (f14, _caption_fig15, F.fig15),
+               "load": (ld, _caption_load, F.fig_load)}
     pngs: dict[str, bytes] = {}
     infos: list[FigureInfo] = []
     for i, (key, fname, paper_fig) in enumerate(FIGURES):
@@ -466,7 +515,10 @@ def build_report(
             d, cap_fn, draw = sources[key]
             title, caption = cap_fn(d)
             fig = draw(d)
-            numbers = d["numbers"]
+            numbers = d["numbers"] if "numbers" in d else {
+                "load": d["load"]["numbers"],
+                "x_rate": {k: {kk: vv for kk, vv in v.items() if kk != "series"}
+                           for k, v in d["x_rate"].items()}}
         else:
             d = f16[key]
             title, caption = _caption_fig16_18(key, d)
@@ -481,7 +533,7 @@ def build_report(
 
     from hydrodrive import __version__
 
-    case_of = {"fig10": f10["case"], "fig11": None, "fig14": f14["case"],
+    case_of = {"fig10": f10["case"], "fig11": None, "load": None, "fig14": f14["case"],
                "fig15": f14["case"], **{k: v["case"] for k, v in f16.items()}}
     files = ["report.html", "report.md", "report.json", *(fn for _, fn, _ in FIGURES)]
     elapsed["total_compute"] = time.perf_counter() - t_start

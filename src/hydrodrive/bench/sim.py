@@ -1,7 +1,7 @@
 """Benchmark of the simulator on the paper's Table 3 cases (timing, not tests).
 
 For each case of :data:`hydrodrive.paper.TABLE3_CASES` (square wave, sawtooth with
-2.31 % of the spool travel in the underlap, sine inside a 20 % underlap; SPEC §5) and each
+2.31 % of the spool travel in the underlap, sine inside a 20 % underlap) and each
 variant:
 
 ========================  ============  ==========  =========
@@ -23,8 +23,8 @@ compiled DOPRI5 (``solver="rk45"``), computed once per case, model and X method;
 reference at ``rtol = 1e-10`` gives ``ref_uncertainty_m``, how far the reference itself can
 be trusted.
 
-Targets (issue #3): ≥ 2,000× real time on one core at ``rtol = 1e-6`` and the final position
-within 1 µm of the reference, for every case and both models — the rows with
+Targets (docs/benchmarks.md): ≥ 2,000× real time on one core at ``rtol = 1e-6`` and the
+final position within 1 µm of the reference, for every case and both models — the rows with
 ``target = True`` (the compiled runs with the exact X and the fundamental model; the
 numerical-X rows and the scipy baseline are there for comparison). See :func:`meets_targets`.
 """
@@ -41,9 +41,9 @@ from hydrodrive.paper import PAPER_RATIO, PAPER_TABLE3, TABLE3_CASES
 from hydrodrive.timing import machine  # noqa: F401  (re-exported for the CLI)
 
 TARGET_REALTIME = 2000.0
-"""Target real-time factor t_end / wall [-] (issue #3)."""
+"""Target real-time factor t_end / wall [-] (docs/benchmarks.md)."""
 TARGET_ERROR = 1e-6
-"""Target error of the final position against the tight reference [m] (issue #3)."""
+"""Target error of the final position against the tight reference [m] (docs/benchmarks.md)."""
 REF_RTOL = 1e-11
 """Relative tolerance of the reference runs [-]."""
 REF_CHECK_RTOL = 1e-10
@@ -258,7 +258,7 @@ def table3(
 def meets_targets(
     rows: list[dict], *, realtime: float = TARGET_REALTIME, error: float = TARGET_ERROR
 ) -> dict:
-    """Check the issue #3 targets on the rows of :func:`table3` with ``target = True``.
+    """Check the targets (docs/benchmarks.md) on the rows of :func:`table3` with ``target = True``.
 
     Parameters
     ----------

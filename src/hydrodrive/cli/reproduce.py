@@ -1,4 +1,4 @@
-"""``hydrodrive reproduce``: the paper's tables and figures as one HTML/Markdown report (issue 4).
+"""``hydrodrive reproduce``: the paper's tables and figures as one report (docs/reproduce.md).
 
 Only typer (and the standard library) is imported at module level; the report code, numba,
 matplotlib and rich are imported inside the command. The logic lives in
@@ -28,7 +28,7 @@ def reproduce(
         "files).")] = False,
     repeats: Annotated[int, typer.Option(
         "--repeats", help="Timed runs per Table 3 variant; each time is the best of them.",
-        min=1)] = 3,
+        min=1)] = 5,
     quiet: Annotated[bool, typer.Option(
         "--quiet", "-q", help="No progress bar, no summary.")] = False,
 ) -> None:

@@ -444,7 +444,7 @@ class _Stages:
 def build_report(
     out_dir: str | os.PathLike,
     *,
-    repeats: int = 3,
+    repeats: int = 5,
     progress: Progress | None = None,
     force: bool = False,
 ) -> ReportData:

@@ -373,7 +373,7 @@ def _caption_load(d: dict) -> tuple[str, str]:
     xr = d["x_rate"]
     sq, sn = xr["square"]["max_abs_v_gap_mm_s"], xr["underlap-sine"]["max_abs_v_gap_mm_s"]
     f = n["check_force_N"]
-    title = "Beyond the paper: the X factor under load, and the X-rate term"
+    title = "The X factor under load, and the X-rate term"
     cap = (
         "Extends the paper's eq 25, which is the zero-load balance (PLE = 0): under a load "
         "inside the underlap the generalised model's steady state then parts from the "

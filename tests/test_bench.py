@@ -165,3 +165,36 @@ def test_cli_bad_input_exit_2(capsys, args):
     code, _, err = run(capsys, "bench", "sim", "--no-scipy", *args)
     assert code == 2
     assert err.startswith("error: ")
+
+
+def test_bench_and_reproduce_share_the_paper_without_importing_each_other() -> None:
+    """The paper's cases, γ, eq 48's coefficients and Table 3 live in one neutral module
+    (hydrodrive.paper, with the X-factor tables in hydrodrive.xfactor.paper)."""
+    import ast
+    from pathlib import Path
+
+    import hydrodrive
+
+    root = Path(hydrodrive.__file__).parent
+
+    def imports(folder: str) -> set[str]:
+        out = set()
+        for f in (root / folder).glob("*.py"):
+            for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
+                if isinstance(node, ast.ImportFrom) and node.module:
+                    out.add(node.module)
+                elif isinstance(node, ast.Import):
+                    out.update(a.name for a in node.names)
+        return out
+
+    assert not any(m.startswith("hydrodrive.bench") for m in imports("reproduce"))
+    assert not any(m.startswith("hydrodrive.reproduce") for m in imports("bench"))
+    from hydrodrive import paper
+    from hydrodrive.bench import sim
+    from hydrodrive.xfactor import kernels
+
+    assert sim.PAPER_TABLE3 is paper.PAPER_TABLE3 and sim.PAPER_RATIO is paper.PAPER_RATIO
+    assert (kernels._C3, kernels._C2, kernels._C1, kernels._C0) == paper.EQ48_COEFFICIENTS
+    # the eq 48 numbers are written once in the package (xfactor/paper.py)
+    hits = [f for f in root.rglob("*.py") if "0.09352" in f.read_text(encoding="utf-8")]
+    assert [f.relative_to(root).as_posix() for f in hits] == ["xfactor/paper.py"]

@@ -75,7 +75,8 @@ def eq48_share(gamma: Any) -> Any:
     Returns
     -------
     float or numpy.ndarray
-        X1 share [-] (0.00999γ³ - 0.09352γ² + 0.3228γ + 0.2328).
+        X1 share [-]: c3·γ³ + c2·γ² + c1·γ + c0 with (c3, c2, c1, c0) =
+        :data:`hydrodrive.xfactor.paper.EQ48_COEFFICIENTS`.
 
     Examples
     --------

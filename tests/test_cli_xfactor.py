@@ -187,3 +187,9 @@ def test_plot_leaves_the_matplotlib_session_alone_and_draws_in_um(tmp_path):
     assert backend == "pdf"  # plot_fig11 did not switch the user's backend to Agg
     assert int(nticks) <= 8  # at most 6 intervals: the labels do not overlap
     assert "µm" in labels and "mm]" not in labels
+
+
+def test_cli_default_gamma_is_the_papers():
+    from hydrodrive.cli.xfactor import _PAPER_GAMMA
+
+    assert _PAPER_GAMMA == paper.GAMMA

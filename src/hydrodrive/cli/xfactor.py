@@ -14,7 +14,7 @@ xfactor_app = typer.Typer(
     no_args_is_help=True,
 )
 
-_PAPER_GAMMA = 11.43 / 5.8
+_PAPER_GAMMA = 11.43 / 5.8  # = hydrodrive.xfactor.paper.GAMMA (importing it loads numba)
 _FORMATS = ("table", "csv", "json")
 _UNDERLAP_HELP = ('Valve underlap u, > 0: a length with its unit ("4.5 um", "0.0045 mm"); '
                   "a bare number is in µm.")

@@ -235,7 +235,7 @@ def test_check_json_with_overrides(capsys) -> None:
     assert d["drive"]["cylinder.a1"] == {"value": pytest.approx(1e-3), "unit": "m^2",
                                          "changed": True}
     assert d["simulation"]["x_factor"]["value"] == "numerical"
-    assert d["command"] == {"type": "square", "amplitude": 5.0, "frequency": 0.5,
+    assert d["command"] == {"type": "square", "amplitude": 5.0, "frequency": 1.0,
                             "offset": 0.0}
 
 

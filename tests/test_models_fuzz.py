@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 import hydrodrive as hd
 from hydrodrive.errors import ParameterError
 from hydrodrive.physics.fluid import P_SMOOTH
+from hydrodrive.xfactor import VALID_GAMMA
 
 c = hd.commands
 BASE = hd.presets.moog76_102()
@@ -105,6 +106,12 @@ def test_random_drives_and_commands_stay_finite(drive, command, model, t_end, x0
     # x_rate=True needs X(xs) continuous; with no clearance and Av1 = Av2 = 0 somewhere (zero
     # lap or overlap) X jumps and dX/dt is an impulse (see test_x_rate_with_a_jumping_x)
     x_rate = x_rate and _x_continuous(drive)
+    lo_g, hi_g = VALID_GAMMA[x_factor]  # a quartic outside its γ range is refused up front
+    if model == "generalised" and x_factor.startswith("quartic") and not (
+            lo_g <= drive.gamma <= hi_g or abs(drive.gamma - 1.0) < 1e-8):
+        with pytest.raises(ParameterError, match="x_factor"):
+            hd.simulate(drive, command, t_end, model=model, x_factor=x_factor)
+        return
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", hd.ModelValidityWarning)
         r = hd.simulate(drive, command, t_end, model=model,

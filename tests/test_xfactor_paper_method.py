@@ -179,3 +179,12 @@ def test_simulator_refuses_a_quartic_outside_its_range() -> None:
     build(d10, 0.0, model="generalised", x_factor="exact", x_rate=False)
     build(d10, 0.0, model="fundamental", x_factor="quartic", x_rate=False)  # X unused
     build(d, 0.0, model="generalised", x_factor="quartic-polished", x_rate=False)
+
+
+def test_gamma_within_1e_8_of_one_is_valid_for_the_quartics() -> None:
+    # the quartic kernels return the exact form there (eq 40 degenerates at γ = 1)
+    for m in ("quartic", "quartic-polished", "quartic-exact"):
+        assert check_method(m, 1.0 + 1e-12, refuse=True) == m
+        assert x_factor(1.0, 2.0, 1.0 + 1e-12, m) == x_factor(1.0, 2.0, 1.0 + 1e-12)
+    with pytest.raises(ParameterError):
+        check_method("quartic", 1.0 + 1e-6, refuse=True)

@@ -79,6 +79,8 @@ def check_method(method: Any, gamma: Any = None, *, refuse: bool = False) -> str
     g = np.asarray(gamma, dtype=np.float64)
     lo, hi = VALID_GAMMA[method]
     bad = ~((g >= lo) & (g <= hi))
+    if method in _KNOWN_WRONG_OUTSIDE:  # within 1e-8 of γ = 1 the quartic kernels return
+        bad &= ~(np.abs(g - 1.0) < 1e-8)  # the exact form (kernels._quartic_pick): valid
     if not bad.any():
         return method
     g_bad = float(g[bad].flat[0])

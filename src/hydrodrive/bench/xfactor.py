@@ -87,7 +87,8 @@ def run(
         _best(lambda: _loop_exact(av1, av2, gamma), repeat),
     )
     n_q = max(n // 10, 1)
-    for name, code in (("quartic", 1), ("quartic-exact", 2), ("numerical (Brent, compiled)", 3)):
+    for name, code in (("quartic", 1), ("quartic-polished", 4), ("quartic-exact", 2),
+                       ("numerical (Brent, compiled)", 3)):
         add(
             f"{name}, scalar kernel in a compiled loop",
             n_q,

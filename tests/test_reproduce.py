@@ -623,3 +623,12 @@ def test_load_figure_numbers(report) -> None:
         "max_abs_v_gap_mm_s"]
     assert (round(sq["without"]), round(sq["with"])) == (24, 63)
     assert (round(sn["without"], 1), round(sn["with"], 1)) == (2.0, 1.7)
+
+
+@pytest.mark.slow
+def test_table1_splits_rounding_from_root_choice(report) -> None:
+    t = report["data"]["table1"]
+    assert t["xs_mm_max_rounding_quartic"] == -0.004404
+    assert round(t["max_abs_rounding_quartic"], 6) == 5.2e-5
+    assert t["max_rel_root_choice_quartic"] == pytest.approx(
+        t["max_rel_err_quartic_eq48_vs_exact"], rel=1e-3)  # the band row dominates

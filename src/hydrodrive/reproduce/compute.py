@@ -138,6 +138,8 @@ def compute_table1() -> dict:
         "paper_fsolve_rtol": paper.TABLE1_RTOL,
         "max_rel_err_quartic_eq48_vs_exact": max(q_err),
         "max_rel_rounding_quartic": rnd[i_rnd],
+        "max_abs_rounding_quartic": abs(rows[i_rnd]["X_quartic"]
+                                        - rows[i_rnd]["X_quartic-polished"]),
         "xs_mm_max_rounding_quartic": rows[i_rnd]["xs_mm"],
         "max_rel_root_choice_quartic": max(choice),
         "xs_mm_where_paper_root_differs_from_exact_switch": disagree,

@@ -131,7 +131,9 @@ def _table1_note(data: dict) -> str:
             f"is off by up to {t['max_rel_err_quartic_eq48_vs_exact']:.1e} (relative), and "
             "that splits into two causes: rounding of the float64 quartic (against the same "
             "root Newton-polished on its factor of eq 40) up to "
-            f"{t['max_rel_rounding_quartic']:.1e}, at xs = {t['xs_mm_max_rounding_quartic']:g}"
+            f"{t['max_rel_rounding_quartic']:.1e} relative "
+            f"({t['max_abs_rounding_quartic']:.1e} absolute), at xs = "
+            f"{t['xs_mm_max_rounding_quartic']:g}"
             " mm near the underlap's end, where the quartic's four roots cluster; and the "
             f"root choice (polished vs exact) up to {t['max_rel_root_choice_quartic']:.1e}, "
             "in the eq 48 band only.")

@@ -20,10 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hydrodrive import paper as cases
 from hydrodrive import xfactor
-from hydrodrive.bench.sim import ROW_KEYS
 from hydrodrive.cli import main
-from hydrodrive.reproduce import cases
 from hydrodrive.reproduce import compute as C
 from hydrodrive.reproduce.report import FIGURES, REPORT_ID, build_report
 from hydrodrive.simulation import simulate
@@ -31,6 +30,7 @@ from hydrodrive.simulation import simulate
 PNG = b"\x89PNG\r\n\x1a\n"
 FILES = {"report.html", "report.md", "report.json", *(f for _, f, _ in FIGURES)}
 PAPER_FIGS = {"Fig 10", "Fig 11", "Fig 14", "Fig 15", "Fig 16", "Fig 17", "Fig 18"}
+EXTRA_FIGS = {"load"}  # beyond the paper: captions say "Extends the paper's ..."
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
@@ -140,6 +140,11 @@ def test_every_figure_embedded_and_captioned(html_doc, report) -> None:
         assert src.startswith("data:image/png;base64,")
         png = base64.b64decode(src.split(",", 1)[1])
         assert png == (report["out"] / fname).read_bytes()
+        assert "Differs from the paper" in fig["caption"] or key in EXTRA_FIGS
+        if key in EXTRA_FIGS:
+            assert fig["caption"].startswith(f"{paper} —")
+            assert "Extends the paper's" in fig["caption"]
+            continue
         m = re.search(r"Reproduces the paper's (Figs? \d+)", fig["caption"])
         assert m, fig["caption"][:200]
         assert m.group(1) == paper
@@ -159,7 +164,8 @@ def test_markdown_references_the_pngs(report) -> None:
         assert (report["out"] / ref).is_file()
     for key, _, paper in FIGURES:
         assert report["data"]["figures"][key]["caption"] in md
-        assert f"Reproduces the paper's {paper}" in md
+        if key not in EXTRA_FIGS:
+            assert f"Reproduces the paper's {paper}" in md
     for heading in ("Table 1", "Table 2", "Table 3"):
         assert f"## {heading}" in md
 
@@ -223,7 +229,8 @@ def test_fig18_numerical_and_exact_coincide_as_recomputed(report) -> None:
     ex, num = (simulate(case.drive, case.command, case.t_end, x_factor=m,
                         output_dt=n["output_dt_s"]) for m in ("exact", "numerical"))
     d1 = float(np.max(np.abs(num.p1 - ex.p1))) / 1e5
-    assert d1 == pytest.approx(n["max_abs_p1_numerical_minus_exact_bar"], rel=1e-9, abs=1e-15)
+    assert d1 == pytest.approx(n["differences"]["numerical"]["max_p1_bar"], rel=1e-9,
+                               abs=1e-15)
     assert d1 < 1e-6  # bar: the two X methods coincide
     assert float(np.mean(np.abs(ex.xs) < case.drive.ports.underlap)) == 1.0
 
@@ -243,20 +250,77 @@ def test_table3_rows(report, html_doc) -> None:
     t3 = report["data"]["table3"]
     rows = t3["rows"]
     assert {r["case"] for r in rows} == {"square", "sawtooth", "underlap-sine"}
+    # every X method of the paper side by side: numerical, quartic + eq 48, exact
+    assert {r["variant"] for r in rows} == {
+        "generalised-numerical", "generalised-quartic", "generalised-quartic-polished",
+        "generalised-exact", "fundamental"}
     text, _ = html_doc
     for r in rows:
-        assert set(r) == set(ROW_KEYS)
-        assert r["wall_s"] > 0 and r["call_s"] > 0 and r["realtime_factor"] > 0
+        assert 0 < r["wall_s"] <= r["wall_median_s"] <= r["wall_worst_s"]
+        assert r["spread"] == pytest.approx(r["wall_worst_s"] / r["wall_s"])
         assert r["repeats"] == 1
         assert format(r["wall_s"] * 1e3, ".3f") in text
-        if r["variant"] in ("generalised-exact", "generalised-numerical"):
-            paper = cases.PAPER_TABLE3[r["case"]]
-            assert r["paper_s"] == (paper[1] if r["x_factor"] == "exact" else paper[0])
     for s in t3["summary"]:
-        assert s["ratio_numerical_exact"] == pytest.approx(s["numerical_s"] / s["exact_s"])
-        pn, pe = cases.PAPER_TABLE3[s["case"]]
-        assert s["paper_ratio_numerical_exact"] == pytest.approx(pn / pe)
+        assert s["ratio_numerical_quartic"] == pytest.approx(s["numerical_s"] / s["quartic_s"])
+        pn, pa = cases.PAPER_TABLE3[s["case"]]
+        assert s["paper_ratio_numerical_analytical"] == pytest.approx(pn / pa)
+        assert "speedup_vs_paper_exact" not in s
+    # the cross-machine column is gone, and the report says why
+    assert "paper's analytical / now exact" not in text
+    assert "not divided into a speed-up" in text
     assert report["data"]["machine"]["platform"] in text
+
+
+@pytest.mark.slow
+def test_reconstructions_are_listed(report, html_doc) -> None:
+    text, _ = html_doc
+    by = {c["name"]: c for c in report["data"]["cases"]}
+    assert set(by) == {"square", "sawtooth", "underlap-sine", "velocity-90", "null-crossing"}
+    assert "2.31 %" in by["sawtooth"]["from_paper"]
+    assert "frequency 1 Hz" in by["sawtooth"]["reconstructed"]
+    assert "tolerances" in " ".join(report["data"]["not_given"])
+    assert "reconstructed here" in text
+
+
+@pytest.mark.slow
+def test_paper_method_is_simulated_beside_the_exact(report) -> None:
+    # the paper's quartic + eq 48 on the underlap sine: final position 0.69 µm and P2 up to
+    # 0.36 bar from the exact X, almost all of it the root choice of the eq 48 band
+    d = report["data"]["figures"]["fig18"]["numbers"]["differences"]
+    assert round(d["quartic"]["final_x_um"], 2) == 0.69
+    assert round(d["quartic"]["max_p2_bar"], 2) == 0.36
+    assert round(d["root_choice"]["max_p2_bar"], 2) == 0.36
+    assert d["numerical"]["max_p2_bar"] < 1e-6
+    cap = report["data"]["figures"]["fig18"]["caption"]
+    assert "root choice" in cap and "rounding" in cap
+
+
+@pytest.mark.slow
+def test_fig11_band_is_sampled_and_both_errors_stated(report) -> None:
+    f = report["data"]["figures"]["fig11"]
+    n = f["numbers"]
+    assert n["grid_points_in_band"] == 0 and n["band_points"] >= 1000
+    assert round(n["max_abs_band_error"], 3) == 0.024
+    assert round(n["max_rel_band_error"], 4) == 0.0082
+    assert round(n["max_abs_rounding_on_grid"], 5) == 0.00154
+    assert round(n["s_max_rounding_on_grid"], 3) == -0.990
+    assert "2.4e-02 absolute (8.2e-03 relative)" in f["caption"]
+    assert "is rounding, not root choice" in f["caption"]
+
+
+@pytest.mark.slow
+def test_fig14_creep_is_settled(report) -> None:
+    n = report["data"]["figures"]["fig14"]["numbers"]
+    g, f = n["generalised"]["creep_velocity_mm_s"], n["fundamental"]["creep_velocity_mm_s"]
+    assert round(g, 3) == 0.944 and round(f, 3) == 0.919
+    assert round(100 * (g / f - 1), 1) == 2.7
+    # the early window of the old report was still settling (0.76 mm/s, ~24 % apart)
+    assert n["fundamental"]["creep_velocity_early_mm_s"] < 0.85 * f
+    case = cases.velocity_90(volts=n["volts"])
+    res = simulate(case.drive, case.command, case.t_end, model="fundamental",
+                   output_dt=n["output_dt_s"])
+    late = C.steady_velocity(res, (2.5, 3.0))
+    assert abs(late * 1e3 - f) < 1e-3 * f  # settled: the window before agrees to 0.1 %
 
 
 # --------------------------------------------------------------------- --force etc.
@@ -387,10 +451,11 @@ def test_failed_write_leaves_the_old_report(tmp_path, monkeypatch) -> None:
 
 def _fake_table3(repeats, progress=None):
     """A quick stand-in for Table 3 in the write-failure test (nothing is timed there)."""
-    from hydrodrive.bench.sim import machine
+    from hydrodrive.timing import machine
 
     return {"rows": [], "summary": [], "machine": machine(),
-            "numbers": {"repeats": repeats, "rtol": 1e-6, "reference_rtol": 1e-11}}
+            "numbers": {"repeats": repeats, "rtol": 1e-6, "min_spread": 1.0,
+                        "max_spread": 1.0, "median_spread": 1.0}}
 
 
 def test_steady_velocity_window() -> None:
@@ -419,3 +484,151 @@ def test_paper_cases_stay_valid_in_the_generalised_model(make, x_method) -> None
         r = simulate(case.drive, case.command, case.t_end, x_factor=x_method)
     assert r.meta["warnings"] == []
     assert min(r.p1.min(), r.p2.min()) > case.drive.fluid.p_cav
+
+
+# ------------------------------------------------------------------ figure details
+@pytest.fixture(scope="module")
+def fig14_data() -> dict:
+    return C.compute_fig14_15()
+
+
+def test_fig15_p1_and_p2_have_their_own_colours_and_legend_entries(fig14_data) -> None:
+    from hydrodrive.reproduce import figures
+
+    fig = figures.fig15(fig14_data)
+    ax = fig.axes[0]
+    colour = {ln.get_label(): ln.get_color() for ln in ax.get_lines()}
+    for model in ("generalised (exact X)", "fundamental"):
+        assert f"P1 {model}" in colour and f"P2 {model}" in colour
+        assert colour[f"P1 {model}"] != colour[f"P2 {model}"]
+    labels = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
+    assert {"P1 generalised (exact X)", "P2 generalised (exact X)", "P1 fundamental",
+            "P2 fundamental"} <= set(labels)
+
+
+def test_fig10_spool_settles_before_the_ramp_and_the_band_is_a_time_span() -> None:
+    from hydrodrive.reproduce import figures
+
+    d = C.compute_fig10()
+    r = d["series"]["results"]["generalised"]
+    case = d["case"]
+    u = case.drive.ports.underlap
+    hold = float(case.command.t[1])
+    before = r.t <= hold
+    # the spool moves from null straight to -3u and is there when the ramp starts (before:
+    # the ramp began while it was still on its way, and it dipped on to -10 µm afterwards)
+    assert np.all(np.diff(r.xs[before]) <= 1e-12)
+    assert abs(r.xs[before][-1] / (-3 * u) - 1) < 1e-3
+    assert r.xs.min() > -3 * u * (1 + 1e-3)
+    fig = figures.fig10(d)
+    twin = fig.axes[-1]  # the spool axis on the right of (b)
+    assert twin.get_ylabel().startswith("spool xs")
+    assert not twin.patches  # no ±u band drawn on the spool axis over the pressures
+    assert len(fig.axes[1].patches) == 1  # the crossing, as a time span on (b)
+
+
+# -------------------------------------------------------------------- the examples
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _example_run(name: str, **kw):
+    from hydrodrive.scenario import load_scenario
+
+    s = load_scenario(EXAMPLES / name)
+    settings = {**s.settings, **kw}
+    return s, simulate(s.drive, s.command, s.t_end, model=settings["model"],
+                       x_factor=settings["x_factor"], rtol=settings["rtol"],
+                       output_dt=settings["output_dt"])
+
+
+def _numeric_fields(obj, prefix=""):
+    import dataclasses
+
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if dataclasses.is_dataclass(v):
+            yield from _numeric_fields(v, prefix + f.name + ".")
+        else:
+            yield prefix + f.name, v
+
+
+@pytest.mark.parametrize("make", [c for c in cases.ALL_CASES if c().example])
+def test_examples_are_the_report_cases(make) -> None:
+    from hydrodrive.scenario import load_scenario
+
+    case = make()
+    s = load_scenario(EXAMPLES / case.example)
+    assert s.t_end == case.t_end
+    assert s.settings["output_dt"] == (case.output_dt or C.FIG_OUTPUT_DT
+                                       if case.name != "velocity-90" else 1e-3)
+    for (key, a), (_, b) in zip(_numeric_fields(s.drive), _numeric_fields(case.drive),
+                                strict=True):
+        if isinstance(a, float) and isinstance(b, float):
+            assert a == pytest.approx(b, rel=1e-12, abs=0.0), key
+        else:
+            assert a == b, key
+    t = np.linspace(0.0, case.t_end, 20001)
+    np.testing.assert_allclose(s.command(t), case.command(t), rtol=1e-12, atol=0.0)
+
+
+def test_examples_claims() -> None:
+    """The numbers the examples' comments state, at the precision they are stated."""
+    _, r = _example_run("square.toml")
+
+    def at(res, t):
+        return int(np.searchsorted(res.t, t - 1e-9))
+
+    v_ext, v_ret = r.v[at(r, 0.49)] * 1e3, r.v[at(r, 0.99)] * 1e3
+    assert (round(v_ext, 1), round(v_ret, 1)) == (93.6, -65.9)
+    g = cases.GAMMA
+    assert abs(-v_ret / v_ext - 1 / np.sqrt(g)) < 0.02  # eqs 17-20, friction aside
+    assert round((r.x[at(r, 1.0)] - r.x[0]) * 1e3) == 14
+    assert round(r.x[-1] * 1e3, 1) == 152.8
+    _, r = _example_run("sawtooth.toml")
+    assert (round(r.x.min() * 1e3, 1), round(r.x.max() * 1e3, 1)) == (99.5, 145.6)
+    assert round(r.v.max() * 1e3, 1) == 139.9
+    _, r = _example_run("underlap_sine.toml")
+    _, q = _example_run("underlap_sine.toml", x_factor="quartic")
+    _, qp = _example_run("underlap_sine.toml", x_factor="quartic-polished")
+    assert [round(v / 1e5, 1) for v in (r.p1.min(), r.p1.max(), r.p2.min(), r.p2.max())] == [
+        12.0, 28.6, 20.0, 59.6]
+    assert 0.58 <= round(abs(q.x[-1] - r.x[-1]) * 1e6, 2) <= 0.70
+    assert round(abs(qp.x[-1] - r.x[-1]) * 1e6, 2) == 0.59
+    assert round(float(np.max(np.abs(q.p2 - r.p2))) / 1e5, 2) == 0.36
+    _, r = _example_run("velocity_90mms.toml")
+    assert round(C.steady_velocity(r) * 1e3, 2) == 90.00
+    assert round(C.steady_velocity(r, C.CREEP_WINDOW) * 1e3, 3) == 0.944
+    assert round(r.x[-1] * 1e3, 1) == 217.4
+
+
+@pytest.mark.slow
+def test_load_figure_numbers(report) -> None:
+    n = report["data"]["figures"]["load"]["numbers"]
+    st, sim = n["load"]["steady"], n["load"]["simulated"]
+    assert n["load"]["check_force_N"] == 1000.0
+    # +1000 N at null: the paper's X creeps at 0.672 mm/s against the fundamental 0.443
+    assert round(st["generalised_paper_x"]["creep_mm_s"], 3) == 0.672
+    assert round(st["fundamental"]["creep_mm_s"], 3) == 0.443
+    assert (round(st["generalised_paper_x"]["p1_bar"], 2),
+            round(st["fundamental"]["p1_bar"], 2)) == (29.76, 28.69)
+    # the loaded X puts the generalised steady state on the fundamental one
+    assert abs(st["generalised_loaded_x"]["creep_mm_s"] - st["fundamental"]["creep_mm_s"]) < 1e-5
+    assert n["load"]["max_abs_diff_loaded_x_vs_fundamental_mm_s"] < 1e-4
+    assert n["load"]["max_abs_diff_paper_x_vs_fundamental_mm_s"] > 0.1
+    # the steady-state equations are the simulator's: long runs agree to 0.5 %
+    for k in ("fundamental", "generalised_paper_x"):
+        assert sim[k]["creep_mm_s"] == pytest.approx(st[k]["creep_mm_s"], rel=5e-3)
+    # the X-rate term widens the square wave's gap (24 -> 63 mm/s), narrows the sine's
+    sq, sn = n["x_rate"]["square"]["max_abs_v_gap_mm_s"], n["x_rate"]["underlap-sine"][
+        "max_abs_v_gap_mm_s"]
+    assert (round(sq["without"]), round(sq["with"])) == (24, 63)
+    assert (round(sn["without"], 1), round(sn["with"], 1)) == (2.0, 1.7)
+
+
+@pytest.mark.slow
+def test_table1_splits_rounding_from_root_choice(report) -> None:
+    t = report["data"]["table1"]
+    assert t["xs_mm_max_rounding_quartic"] == -0.004404
+    assert round(t["max_abs_rounding_quartic"], 6) == 5.2e-5
+    assert t["max_rel_root_choice_quartic"] == pytest.approx(
+        t["max_rel_err_quartic_eq48_vs_exact"], rel=1e-3)  # the band row dominates

@@ -1,4 +1,4 @@
-"""The paper's quartic route (eqs 30-45, 48) and the exact root switch (SPEC §4.4)."""
+"""The paper's quartic route (eqs 30-45, 48) and the exact root switch (docs/xfactor.md)."""
 
 from __future__ import annotations
 
@@ -75,7 +75,8 @@ def eq48_share(gamma: Any) -> Any:
     Returns
     -------
     float or numpy.ndarray
-        X1 share [-] (0.00999γ³ - 0.09352γ² + 0.3228γ + 0.2328).
+        X1 share [-]: c3·γ³ + c2·γ² + c1·γ + c0 with (c3, c2, c1, c0) =
+        :data:`hydrodrive.xfactor.paper.EQ48_COEFFICIENTS`.
 
     Examples
     --------
@@ -90,7 +91,7 @@ def eq48_share(gamma: Any) -> Any:
 
 @dataclass(frozen=True)
 class RootSwitch:
-    """Where the Ferrari roots X4 and X1 swap (SPEC §4.4), for one area ratio.
+    """Where the Ferrari roots X4 and X1 swap (docs/xfactor.md), for one area ratio.
 
     Attributes
     ----------

@@ -2,9 +2,10 @@
 
 Each case ends with exit code 2, a message on stderr naming what is wrong and what is
 allowed, no traceback, and a pre-existing output folder left byte-identical (every case runs
-``hydrodrive run ... -o OUT --force`` against an OUT holding a good file, unless it tests
-the output folder itself). Most cases call :func:`hydrodrive.cli.main` in-process (fast);
-a handful go through ``python -m hydrodrive`` in a subprocess.
+``hydrodrive run ... -o OUT --force`` against an OUT holding an earlier result, a folder that
+``--force`` may replace, unless it tests the output folder itself). Most cases call
+:func:`hydrodrive.cli.main` in-process (fast); a handful go through ``python -m hydrodrive``
+in a subprocess.
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ output_dt = "1 ms"
 """
 
 GOOD = b"a good result from an earlier run\n"
+#: the marker of an earlier run's folder: --force may replace the files it lists
+MARKER = b'{"written_by": "hydrodrive", "kind": "run", "files": ["keep.txt"]}\n'
 
 
 def edit(old: str, new: str) -> str:
@@ -182,13 +185,19 @@ def _setup(tmp_path: Path, case: Case) -> tuple[Path, list[str]]:
         (tmp_path / case.scenario).write_text(case.toml, encoding="utf-8")
     for name, text in case.files.items():
         (tmp_path / name).write_text(text, encoding="utf-8")
-    out = tmp_path / "OUT"
-    out.mkdir()
-    (out / "keep.txt").write_bytes(GOOD)
+    out = _earlier_result(tmp_path)
     scen = str(tmp_path / case.scenario)
     if case.cmd == "check":
         return out, ["check", scen, *case.args]
     return out, ["run", scen, "-o", str(out), "--force", "-q", *case.args]
+
+
+def _earlier_result(tmp_path: Path) -> Path:
+    out = tmp_path / "OUT"
+    out.mkdir()
+    (out / "keep.txt").write_bytes(GOOD)
+    (out / ".hydrodrive-output").write_bytes(MARKER)
+    return out
 
 
 def _run_main(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
@@ -200,9 +209,10 @@ def _run_main(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int,
 
 
 def _assert_untouched(out: Path) -> None:
-    assert sorted(os.listdir(out)) == ["keep.txt"]
+    assert sorted(os.listdir(out)) == [".hydrodrive-output", "keep.txt"]
     assert (out / "keep.txt").read_bytes() == GOOD
-    leftovers = [p for p in os.listdir(out.parent) if p.startswith(".OUT.")]
+    assert (out / ".hydrodrive-output").read_bytes() == MARKER
+    leftovers = [p for p in os.listdir(out.parent) if p.startswith(".")]
     assert leftovers == [], leftovers
 
 
@@ -225,9 +235,7 @@ def test_catalogue_is_large_enough() -> None:
 # ------------------------------------------------------------------ output folder cases
 def test_existing_output_without_force(tmp_path: Path, capsys) -> None:
     (tmp_path / "s.toml").write_text(BASE)
-    out = tmp_path / "OUT"
-    out.mkdir()
-    (out / "keep.txt").write_bytes(GOOD)
+    out = _earlier_result(tmp_path)
     code, _, err = _run_main(["run", str(tmp_path / "s.toml"), "-o", str(out), "-q"], capsys)
     assert code == 2
     assert "exists" in err and "--force" in err

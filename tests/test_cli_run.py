@@ -25,6 +25,17 @@ NAMES = ["square", "sawtooth", "underlap_sine", "velocity_90mms", "position_cont
 SHORT = ["--set", "simulation.t_end=0.2s"]
 
 
+MARKER = ".hydrodrive-output"
+
+
+def _earlier_output(out: Path) -> Path:
+    """A folder an earlier run wrote (its marker lists keep.txt): --force may replace it."""
+    out.mkdir()
+    (out / "keep.txt").write_text("good")
+    (out / MARKER).write_text('{"written_by": "hydrodrive", "files": ["keep.txt"]}')
+    return out
+
+
 def cli(args: list[str], capsys) -> tuple[int, str, str]:
     with pytest.raises(SystemExit) as info:
         main([str(a) for a in args])
@@ -43,8 +54,8 @@ def test_run_example(name: str, tmp_path: Path, capsys) -> None:
     code, stdout, err = cli(["run", EXAMPLES / f"{name}.toml", "-o", out, *SHORT], capsys)
     assert code == 0, err
     assert f"wrote {out}" in stdout
-    assert sorted(os.listdir(out)) == ["figure.png", "figure.svg", "summary.json",
-                                       "timeseries.parquet"]
+    assert sorted(os.listdir(out)) == [".hydrodrive-output", "figure.png", "figure.svg",
+                                       "summary.json", "timeseries.parquet"]
     assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []
 
     df = pd.read_parquet(out / "timeseries.parquet")
@@ -162,9 +173,7 @@ def test_interrupt_leaves_output_alone(tmp_path: Path, capsys, monkeypatch) -> N
     """Ctrl-C during the run: exit 130, one line, the old output untouched, no temp folder."""
     from hydrodrive.scenario import Scenario
 
-    out = tmp_path / "o"
-    out.mkdir()
-    (out / "keep.txt").write_text("good")
+    out = _earlier_output(tmp_path / "o")
 
     def interrupted(self, progress=False):
         raise KeyboardInterrupt
@@ -173,7 +182,8 @@ def test_interrupt_leaves_output_alone(tmp_path: Path, capsys, monkeypatch) -> N
     code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", out, "--force", "-q"], capsys)
     assert code == 130
     assert "interrupted" in err and "Traceback" not in err
-    assert os.listdir(out) == ["keep.txt"] and (out / "keep.txt").read_text() == "good"
+    assert sorted(os.listdir(out)) == [MARKER, "keep.txt"]
+    assert (out / "keep.txt").read_text() == "good"
     assert sorted(os.listdir(tmp_path)) == ["o"]
 
 
@@ -181,9 +191,7 @@ def test_failure_while_writing_keeps_old_output(tmp_path: Path, capsys, monkeypa
     """A write that fails half-way (disk full) leaves the old folder as it was."""
     from hydrodrive.result import Result
 
-    out = tmp_path / "o"
-    out.mkdir()
-    (out / "keep.txt").write_text("good")
+    out = _earlier_output(tmp_path / "o")
 
     def full(self, path=None, **kw):
         raise OSError(28, "No space left on device")
@@ -193,7 +201,7 @@ def test_failure_while_writing_keeps_old_output(tmp_path: Path, capsys, monkeypa
                         *SHORT], capsys)
     assert code == 2
     assert "No space left on device" in err
-    assert os.listdir(out) == ["keep.txt"]
+    assert sorted(os.listdir(out)) == [MARKER, "keep.txt"]
     assert sorted(os.listdir(tmp_path)) == ["o"]
 
 

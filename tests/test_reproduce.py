@@ -29,7 +29,8 @@ from hydrodrive.reproduce.report import FIGURES, REPORT_ID, build_report
 from hydrodrive.simulation import simulate
 
 PNG = b"\x89PNG\r\n\x1a\n"
-FILES = {"report.html", "report.md", "report.json", *(f for _, f, _ in FIGURES)}
+FILES = {"report.html", "report.md", "report.json", ".hydrodrive-output",
+         *(f for _, f, _ in FIGURES)}
 PAPER_FIGS = {"Fig 10", "Fig 11", "Fig 14", "Fig 15", "Fig 16", "Fig 17", "Fig 18"}
 
 
@@ -266,7 +267,7 @@ def test_force_replaces_a_previous_report(report, tmp_path) -> None:
 
     out = tmp_path / "rep"
     shutil.copytree(report["out"], out)
-    (out / "stale.txt").write_text("from an older report")
+    (out / "fig10.png").write_bytes(b"an older figure")  # listed by the marker: replaced
     before = json.loads((out / "report.json").read_text())["created"]
     time.sleep(1.1)  # "created" has one-second resolution
     proc = run_cli("-o", str(out), "--force", "--repeats", "1", "--quiet")

@@ -3,10 +3,12 @@
 Only typer (and the standard library) is imported at module level; the scenario layer,
 numba, pandas, matplotlib and rich are imported inside the commands.
 
-Output safety of ``run``: everything is written into a fresh temporary folder beside the
-output folder (each file atomically, too) and swapped in with renames only when every file
-is complete. A failed or interrupted run removes its temporary folder and leaves an existing
-output folder exactly as it was; an existing output folder is replaced only with ``--force``.
+Output safety of ``run`` (docs/scenarios.md, "Output folders"): the output folder is taken
+with :func:`hydrodrive._io.claim_output_dir` before the simulation starts (a second run into
+the same folder fails at once); everything is written into a temporary folder beside it (each
+file atomically, too) and swapped in with renames only when every file is complete. A failed
+or interrupted run removes its temporary folder and leaves an existing output folder exactly
+as it was; ``--force`` replaces only a folder of hydrodrive's own outputs, never anything else.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from typing import Annotated, Any
 
 import typer
 
-from hydrodrive._io import jsonable, replace_dir
+from hydrodrive._io import jsonable
 from hydrodrive.cli import app
 from hydrodrive.errors import ModelValidityWarning
 
@@ -95,51 +97,29 @@ def run(
 
     sc = load_scenario(scenario, _overrides(sets, model, x_factor))
     out = output if output is not None else Path("out") / scenario.stem
-    tmp = _prepare(out, force)
     written: list[str] = []
-    try:
-        with _Progress(quiet) as progress, warnings.catch_warnings():
-            # shown once, below, as "warning: ..." lines; kept in summary.json
-            warnings.simplefilter("ignore", ModelValidityWarning)
-            result = sc.run(progress=progress)
-        written = _write_all(tmp, result, sc, fmt.value, out)
-        replace_dir(tmp, out)
-    except OSError as exc:
-        _remove(tmp)
-        raise _fs_error("output", out, exc) from None
-    except BaseException:
-        _remove(tmp)
-        raise
+    with _claim(out, force) as claim:
+        try:
+            with _Progress(quiet) as progress, warnings.catch_warnings():
+                # shown once, below, as "warning: ..." lines; kept in summary.json
+                warnings.simplefilter("ignore", ModelValidityWarning)
+                result = sc.run(progress=progress)
+            written = _write_all(claim.tmp, result, sc, fmt.value, out)
+            claim.commit(written)
+        except OSError as exc:
+            raise _fs_error("output", out, exc) from None
     if not quiet:
         _report(result, out, written)
     for note in result.meta.get("warnings", []):
         typer.echo(f"warning: {note}", err=True)
 
 
-def _prepare(out: Path, force: bool) -> Path:
-    """Check the output folder and create the temporary folder beside it."""
+def _claim(out: Path, force: bool) -> Any:
+    """Take the output folder (see :func:`hydrodrive._io.claim_output_dir`)."""
+    from hydrodrive._io import claim_output_dir
 
-    from hydrodrive.errors import ParameterError
-
-    if out.exists() or out.is_symlink():
-        if not out.is_dir() or out.is_symlink():
-            raise ParameterError("output", str(out), "exists and is not a folder; choose "
-                                 "another -o (it is never replaced, not even with --force)")
-        if not force:
-            raise ParameterError("output", str(out), "exists; use --force to replace it, or "
-                                 "choose another -o")
-    parent = out.parent
-    for ancestor in (parent, *parent.parents):
-        if ancestor.exists():
-            if not ancestor.is_dir():
-                raise ParameterError("output", str(out), f"cannot be created: {ancestor} is a "
-                                     "file, not a folder (Not a directory)")
-            break
     try:
-        parent.mkdir(parents=True, exist_ok=True)
-        from hydrodrive._io import make_temp_dir
-
-        return make_temp_dir(out)
+        return claim_output_dir(out, force, "run")
     except OSError as exc:
         raise _fs_error("output", out, exc) from None
 
@@ -178,12 +158,6 @@ def _summary_json(result: Any, sc: Any, files: list[str], out: Path) -> str:
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     })
     return json.dumps(jsonable(summary), indent=2, allow_nan=False) + "\n"
-
-
-def _remove(tmp: Path) -> None:
-    import shutil
-
-    shutil.rmtree(tmp, ignore_errors=True)
 
 
 class _Progress:

@@ -17,13 +17,12 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from hydrodrive._io import jsonable, make_temp_dir, replace_dir
+from hydrodrive._io import check_output_dir, claim_output_dir, jsonable
 from hydrodrive.errors import ParameterError
 
 __all__ = ["FIGURES", "REPORT_ID", "FigureInfo", "ReportData", "build_report"]
@@ -112,67 +111,16 @@ class ReportData:
 def check_output(out_dir: str | os.PathLike, force: bool) -> Path:
     """Validate the destination folder; return it as an absolute path.
 
+    The rule of every hydrodrive output folder (:func:`hydrodrive._io.check_output_dir`):
+    an existing folder is replaced only with ``force`` and only when it holds hydrodrive's
+    own outputs; the current folder, a file and a folder holding anything else are refused.
+
     Raises
     ------
     ParameterError
-        When it exists and ``force`` is false; when it exists and is not a folder, or holds
-        something other than a previous report (never replaced); when it is the current
-        folder or one of its ancestors; when it cannot be created (a file in the way, no
-        write permission).
+        When the destination may not be written (the message says why).
     """
-    out = Path(os.path.abspath(os.fspath(out_dir)))
-    cwd = Path.cwd().resolve()
-    if not out.name or out.resolve() == cwd or out.resolve() in cwd.parents:
-        raise ParameterError("output", str(out_dir), "is the current folder or contains it; "
-                             "choose another -o")
-    if out.exists() or out.is_symlink():
-        if out.is_symlink() or not out.is_dir():
-            raise ParameterError("output", str(out_dir), "exists and is not a folder; choose "
-                                 "another -o (it is never replaced, not even with --force)")
-        if not force:
-            raise ParameterError("output", str(out_dir), "exists; use --force to replace it, "
-                                 "or choose another -o")
-        if not _replaceable(out):
-            raise ParameterError("output", str(out_dir), "exists and is not a hydrodrive report "
-                                 "(no report.json of `hydrodrive reproduce`); it is never "
-                                 "replaced, not even with --force: choose another -o")
-    for ancestor in out.parents:
-        if ancestor.exists():
-            if not ancestor.is_dir():
-                raise ParameterError("output", str(out_dir), f"cannot be created: {ancestor} "
-                                     "is a file, not a folder (Not a directory)")
-            if not os.access(ancestor, os.W_OK | os.X_OK):
-                raise ParameterError("output", str(out_dir), f"cannot be created: {ancestor} "
-                                     "is not writable (Permission denied)")
-            break
-    return out
-
-
-def _replaceable(out: Path) -> bool:
-    """True for an empty folder or a previous report (report.json with REPORT_ID)."""
-    try:
-        entries = list(out.iterdir())
-    except OSError:
-        return False
-    if not entries:
-        return True
-    try:
-        with open(out / "report.json", encoding="utf-8") as fh:
-            return json.load(fh).get("report") == REPORT_ID
-    except (OSError, ValueError, AttributeError):
-        return False
-
-
-def _make_tmp(out: Path) -> Path:
-    out.parent.mkdir(parents=True, exist_ok=True)
-    return make_temp_dir(out)
-
-
-def _swap(tmp: Path, out: Path, force: bool) -> None:
-    """Move the finished `tmp` over `out` by renames only (the old report is removed last)."""
-    if out.exists() or out.is_symlink():
-        check_output(out, force)  # it may have appeared while the report was being computed
-    replace_dir(tmp, out)
+    return check_output_dir(out_dir, force, "report")
 
 
 # --------------------------------------------------------------------------- JSON
@@ -397,11 +345,17 @@ def build_report(
         For a bad ``repeats`` or destination (see :func:`check_output`), before anything
         is computed.
     """
-    from hydrodrive.reproduce import compute as C
 
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
         raise ParameterError("repeats", repeats, "must be an integer >= 1")
-    out = check_output(out_dir, force)
+    with claim_output_dir(out_dir, force, "report") as claim:  # held until written
+        return _build(claim, repeats, progress)
+
+
+def _build(claim, repeats: int, progress: Progress | None) -> ReportData:
+    from hydrodrive.reproduce import compute as C
+
+    out = claim.dest
     t_start = time.perf_counter()
     st = _Stages(progress)
     elapsed: dict[str, float] = {}
@@ -484,17 +438,13 @@ def build_report(
     from hydrodrive.reproduce import render as H
 
     st.report("writing the files")
-    tmp = _make_tmp(out)
-    try:
-        for info in infos:
-            atomic_write_bytes(tmp / info.file, pngs[info.key])
-        atomic_write_text(tmp / "report.md", H.render_markdown(data, infos))
-        atomic_write_text(tmp / "report.html", H.render_html(data, infos, pngs))
-        atomic_write_text(tmp / "report.json",
-                          json.dumps(data, indent=1, allow_nan=False, ensure_ascii=False) + "\n")
-        _swap(tmp, out, force)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    tmp = claim.tmp  # removed by the claim unless committed
+    for info in infos:
+        atomic_write_bytes(tmp / info.file, pngs[info.key])
+    atomic_write_text(tmp / "report.md", H.render_markdown(data, infos))
+    atomic_write_text(tmp / "report.html", H.render_html(data, infos, pngs))
+    atomic_write_text(tmp / "report.json",
+                      json.dumps(data, indent=1, allow_nan=False, ensure_ascii=False) + "\n")
+    claim.commit(files)
     st.finish("write", "report written")
     return ReportData(out, tuple(files), data, tuple(infos), time.perf_counter() - t_start)

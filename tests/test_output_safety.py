@@ -242,3 +242,48 @@ def test_long_output_name(tmp_path: Path, scen: Path, capsys) -> None:
     code, _, err = cli(["run", scen, "-o", out, "-q", "--force"], capsys)
     assert code == 0, err
     assert hidden(tmp_path) == []
+
+
+# ------------------------------------------------------------------- item 4: a full disk
+LONG = SCENARIO.replace('t_end = "0.02 s"\noutput_dt = "1 ms"', 't_end = "2 s"\n'
+                        'output_dt = "0.5 ms"')
+
+
+@pytest.fixture
+def full_disk(tmp_path: Path):
+    """A 200 kB tmpfs (needs root), unmounted afterwards."""
+    if os.name != "posix" or os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root")
+    mnt = tmp_path / "small"
+    mnt.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=200k", "tmpfs", str(mnt)],
+                      capture_output=True).returncode != 0:
+        pytest.skip("cannot mount a tmpfs here")
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", "-l", str(mnt)], capture_output=True)
+
+
+def _cli_process(*args: object, cwd: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(Path(_io.__file__).parents[1])}
+    return subprocess.run([sys.executable, "-m", "hydrodrive", *map(str, args)],
+                          capture_output=True, text=True, timeout=600, cwd=cwd, env=env)
+
+
+@pytest.mark.parametrize("fmt", ["netcdf", "parquet", "csv"])
+def test_full_disk_fails_cleanly(fmt: str, full_disk: Path, tmp_path: Path) -> None:
+    (tmp_path / "short.toml").write_text(SCENARIO)
+    (tmp_path / "long.toml").write_text(LONG)
+    out = full_disk / "out"
+    first = _cli_process("run", tmp_path / "short.toml", "-o", out, "-q", "--format", "csv",
+                         cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    before = snapshot(out)
+    proc = _cli_process("run", tmp_path / "long.toml", "-o", out, "-q", "--force",
+                        "--format", fmt, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr  # not 139 (segfault)
+    assert "No space left on device" in proc.stderr
+    assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr
+    assert snapshot(out) == before
+    assert hidden(full_disk) == []

@@ -96,8 +96,9 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """
     dest = Path(path)
     folder = dest.parent if str(dest.parent) else Path(".")
-    fd, name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=dest.suffix or ".tmp",
-                                dir=folder)
+    suffix = dest.suffix if 0 < len(dest.suffix) <= 16 else ".tmp"
+    # a short prefix: any name the file system allows must work as a destination
+    fd, name = tempfile.mkstemp(prefix=f".{dest.name[:40]}.", suffix=suffix, dir=folder)
     os.close(fd)
     tmp = Path(name)
     try:

@@ -345,8 +345,20 @@ class Result:
             elif fmt == "csv":
                 self._write_csv(tmp)
             else:
-                self.to_xarray().to_netcdf(tmp, engine="h5netcdf")
+                self._write_netcdf(tmp)
         return dest
+
+    def _write_netcdf(self, tmp: Path) -> None:
+        """NetCDF-4 built in memory, then written by Python's own file I/O.
+
+        HDF5 writing straight to a file that hits a full disk (ENOSPC) floods stderr with
+        ignored exceptions and can crash the interpreter (a segfault); built in memory, the
+        only disk write is a plain ``write`` that raises ``OSError`` cleanly. Costs one
+        in-memory copy of the file (about 8 bytes per value).
+        """
+        data = self.to_xarray().to_netcdf(engine="h5netcdf")
+        with open(tmp, "wb") as fh:
+            fh.write(data)
 
     def _write_parquet(self, tmp: Path) -> None:
         import pyarrow as pa

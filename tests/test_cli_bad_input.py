@@ -177,6 +177,19 @@ CASES = [
     Case("bad-format", args=["--format", "xls"], expect=("xls", "parquet", "netcdf")),
     Case("check-bad-input", cmd="check", toml=add('[drive.supply]\nps = "70 kg"'),
          expect=("drive.supply.ps", "got mass")),
+    # issue 7 item 8: a quantity is one number and a unit (each of these was misread)
+    *[Case(f"malformed-quantity-{i}", args=["--set", f"supply.ps={text}"],
+           expect=("drive.supply.ps", text, "one number and a unit", "(from --set)"))
+      for i, text in enumerate(["70 bar 2", "70 bar + 30 bar", "70 bar!", "70 bar # typo",
+                                "1 🔥 bar"])],
+    Case("malformed-volume", toml=add('[drive.cylinder]\nv01 = "50 cm^3 0"'),
+         expect=('drive.cylinder.v01 = "50 cm^3 0"', "unexpected '0'")),
+    Case("inf-in-unit", toml=add('[drive.load]\nviscous = "1 N*s/inf"'),
+         expect=("drive.load.viscous", "'inf' is not a unit")),
+    Case("check-malformed-quantity", cmd="check", args=["--set", "supply.ps=70 bar 2"],
+         expect=("drive.supply.ps", "unexpected '2'")),
+    Case("deep-unit-parentheses", args=["--set", "supply.ps=1 " + "(" * 330 + "bar" + ")" * 330],
+         expect=("drive.supply.ps", "longer than 100 characters")),
 ]
 
 

@@ -84,7 +84,21 @@ def test_parse_quantity(text, unit, si) -> None:
         (True, "Pa", "got a boolean"),
         ([1], "Pa", "got an array"),
         ({"a": 1}, "Pa", "got a table"),
-        ("2 (", "Pa", "cannot parse"),
+        ("2 (", "Pa", "unbalanced parentheses"),
+        # a quantity is one number and a unit, nothing more (these were misread)
+        ("70 bar 2", "Pa", "unexpected '2' after 'bar'"),
+        ("70 bar + 30 bar", "Pa", "unexpected '+ 30 bar'"),
+        ("70 bar!", "Pa", "unexpected '!'"),
+        ("70 bar # typo", "Pa", "unexpected '# typo'"),
+        ("1 🔥 bar", "Pa", "unexpected '🔥 bar'"),
+        ("50 cm^3 0", "m^3", "unexpected '0'"),
+        ("1 m/inf", "m/s", "'inf' is not a unit"),
+        ("1 m/nan", "m/s", "'nan' is not a unit"),
+        ("1 " + "(" * 330 + "m" + ")" * 330, "m", "longer than 100 characters"),
+        ("1 " + "(" * 12 + "m" + ")" * 12, "m", "nested deeper than 8"),
+        ("1 m" * 40, "m", "longer than 100 characters"),
+        ("1 m/", "m", "ends in '/'"),
+        ("1 /m", "1/m", "'/' must follow a unit"),
         ("5 m", "-", "expected a dimensionless number"),
         ("100 degC", "Pa", "expected a pressure"),
     ],
@@ -94,6 +108,12 @@ def test_parse_quantity_errors(text, unit, fragment) -> None:
         parse_quantity(text, unit, "f")
     assert fragment in str(info.value)
     assert info.value.field == "f"
+
+
+def test_gpm_is_us_gallons_per_minute() -> None:
+    # 1 US liquid gallon = 231 in^3 = 3.785411784 L (exact by definition)
+    assert parse_quantity("2 gpm", "m^3/s", "f") == pytest.approx(2 * 3.785411784e-3 / 60,
+                                                                  rel=1e-12)
 
 
 def test_every_params_unit_has_a_kind_and_is_readable_by_pint() -> None:

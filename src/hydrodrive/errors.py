@@ -2,6 +2,23 @@
 
 from __future__ import annotations
 
+#: longest value or field echoed in a message [characters]; longer ones are shortened
+SHOW_LIMIT = 200
+
+
+def _clip(text: str) -> str:
+    if len(text) <= SHOW_LIMIT:
+        return text
+    return f"{text[:SHOW_LIMIT - 40]}...{text[-20:]} ({len(text)} characters)"
+
+
+def _shown(value: object) -> str:
+    """``repr(value)``, numpy scalars as plain numbers (``1.0``, not ``np.float64(1.0)``),
+    shortened when long."""
+    if type(value).__module__ == "numpy" and getattr(value, "ndim", None) == 0:
+        value = value.item()
+    return _clip(repr(value))
+
 
 class ParameterError(ValueError):
     """An input value is out of its allowed range.
@@ -16,8 +33,8 @@ class ParameterError(ValueError):
         self.value = value
         self.allowed = allowed
         self.unit = unit
-        shown = f"{value!r}" + (f" {unit}" if unit else "")
-        super().__init__(f"{field} = {shown}: {allowed}")
+        shown = _shown(value) + (f" {unit}" if unit else "")
+        super().__init__(f"{_clip(str(field))} = {shown}: {allowed}")
 
 
 class SimulationError(RuntimeError):

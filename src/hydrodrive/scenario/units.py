@@ -62,6 +62,73 @@ KINDS: dict[str, tuple[str, str]] = {
 
 _NUMBER = re.compile(r"\s*[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
 _ANGLE_ROOT = "radian"
+#: longest quantity string read [characters]; longer text is refused before any parsing
+MAX_QUANTITY_LENGTH = 100
+#: deepest parenthesis nesting in a unit [-]
+MAX_UNIT_DEPTH = 8
+_UNIT_TOKEN = re.compile(
+    r"\s*(?:(?P<name>[A-Za-zµμΩ°%][A-Za-zµμΩ°_]*)(?P<sup>[⁰¹²³⁴⁵⁶⁷⁸⁹⁻]*)"
+    r"|(?P<pow>\*\*|\^)\s*(?P<exp>\(?\s*-?\d+\s*\)?)|(?P<op>[*/])|(?P<open>\()|(?P<close>\))"
+    r"|(?P<one>1)(?=\s*/))"
+)
+_NOT_UNITS = {"inf", "infinity", "nan"}
+
+
+def unit_syntax_problem(text: str) -> str | None:
+    """Why `text` is not a unit expression, or None when it is one.
+
+    A unit is unit names (``bar``, ``cm``, ``L``, ``µm``, ``%``) joined by ``*``, ``/`` or a
+    space, with integer powers (``^2``, ``**2``, ``²``), parentheses (at most
+    :data:`MAX_UNIT_DEPTH` deep) and ``1/...``. Anything else — a second number
+    (``"70 bar 2"``), a sum (``"70 bar + 30 bar"``), punctuation or a comment (``"70 bar!"``,
+    ``"70 bar # typo"``), a symbol (``"1 🔥 bar"``), ``inf`` or ``nan`` as a unit — is
+    refused, so that a quantity is exactly a number and a unit.
+
+    Examples
+    --------
+    >>> unit_syntax_problem("m^3/(s*Pa)") is None
+    True
+    >>> unit_syntax_problem("bar 2")
+    "unexpected '2' after 'bar'"
+    """
+    pos, depth, prev, operand = 0, 0, "", False  # operand: the last token ends a factor
+    text = text.rstrip()
+    while pos < len(text):
+        m = _UNIT_TOKEN.match(text, pos)
+        if m is None:
+            bad = text[pos:].strip()[:12]
+            where = f" after {prev!r}" if prev else ""
+            return f"unexpected {bad!r}{where}"
+        tok = m.group(0).strip()
+        if m.group("name"):
+            if m.group("name").lower() in _NOT_UNITS:
+                return f"{m.group('name')!r} is not a unit"
+            operand = True
+        elif m.group("one"):
+            operand = True
+        elif m.group("pow"):
+            if not operand:
+                return f"a power {tok!r} must follow a unit"
+        elif m.group("op"):
+            if not operand:
+                return f"{tok!r} must follow a unit"
+            operand = False
+        elif m.group("open"):
+            if operand:
+                return f"'(' after {prev!r}: write * or / between units"
+            depth += 1
+            if depth > MAX_UNIT_DEPTH:
+                return f"parentheses nested deeper than {MAX_UNIT_DEPTH}"
+        else:
+            depth -= 1
+            if depth < 0 or not operand:
+                return "unbalanced parentheses"
+        prev, pos = tok, m.end()
+    if depth:
+        return "unbalanced parentheses"
+    if not operand:
+        return f"the unit ends in {prev!r}"
+    return None
 
 
 def registry() -> Any:
@@ -74,6 +141,7 @@ def registry() -> Any:
 
                 ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=False)
                 ureg.define("micron = micrometer = um_")
+                ureg.define("gpm = US_liquid_gallon / minute")  # datasheets' US gal/min
                 _REGISTRY = ureg
     return _REGISTRY
 
@@ -125,8 +193,19 @@ def _has_angle(q: Any) -> bool:
     return False
 
 
+#: longest value echoed in a message [characters]; longer ones are shortened
+SHOW_LIMIT = 80
+
+
 def _show(text: object) -> str:
-    return f'"{text}"' if isinstance(text, str) else repr(text)
+    if type(text).__module__ == "numpy" and hasattr(text, "item"):
+        text = text.item()  # 1.0, not np.float64(1.0)
+    if isinstance(text, str):
+        if len(text) > SHOW_LIMIT:
+            return f'"{text[:SHOW_LIMIT - 20]}..." ({len(text)} characters)'
+        return f'"{text}"'
+    shown = repr(text)
+    return shown if len(shown) <= SHOW_LIMIT else shown[:SHOW_LIMIT - 20] + "... (shortened)"
 
 
 class _Bad(ValueError):
@@ -146,12 +225,17 @@ def _convert(text: object, unit: str) -> float:
         s = text.strip()
         if not s:
             raise _Bad(f"expected {expected}, got an empty string")
+        if len(s) > MAX_QUANTITY_LENGTH:
+            raise _Bad(f"expected {expected}: longer than {MAX_QUANTITY_LENGTH} characters")
         m = _NUMBER.match(s)
         if m is None:
             raise _Bad(f"expected {expected}: a quantity must start with a number")
         rest = s[m.end():].strip()
         if "," in s:
             raise _Bad(f"expected {expected}: use a decimal point, not a comma")
+        problem = unit_syntax_problem(rest) if rest else None
+        if problem is not None:
+            raise _Bad(f"expected {expected}; a quantity is one number and a unit: {problem}")
         if not rest:
             x = float(s)
         else:
@@ -175,10 +259,11 @@ def _convert_pint(s: str, unit: str, expected: str) -> float:
         if isinstance(name, tuple | list):
             name = ", ".join(map(str, name))
         raise _Bad(f"expected {expected}: unknown unit {name!r}") from None
-    except Exception as exc:  # noqa: BLE001 - pint raises many types for malformed text
-        raise _Bad(f"expected {expected}: cannot parse it ({type(exc).__name__})") from None
-    if not isinstance(q, ureg.Quantity):
-        raise _Bad(f"expected {expected}: cannot parse it")
+    except Exception:  # noqa: BLE001 - pint raises many types for malformed text
+        raise _Bad(f"expected {expected}: the unit cannot be read (write it as, e.g., "
+                   f"\"{KINDS.get(unit, ('', '1 ' + unit))[1]}\")") from None
+    if not isinstance(q, ureg.Quantity) or not math.isfinite(float(q.magnitude)):
+        raise _Bad(f"expected {expected}: the unit cannot be read")
     target = _pint_unit(unit)
     try:
         if unit == "rad/s" and not _has_angle(q) and q.check("1/[time]"):
@@ -188,8 +273,11 @@ def _convert_pint(s: str, unit: str, expected: str) -> float:
         return float(q.to(target).magnitude)
     except pint.DimensionalityError:
         raise _Bad(f"expected {expected}, got {_kind_of(q)}") from None
-    except Exception as exc:  # noqa: BLE001 - offset units (degC) and the like
-        raise _Bad(f"expected {expected}: cannot convert it ({exc})") from None
+    except pint.OffsetUnitCalculusError:
+        raise _Bad(f"expected {expected}: a unit with an offset (degC, degF) cannot be "
+                   "used here") from None
+    except Exception:  # noqa: BLE001 - anything else pint cannot convert
+        raise _Bad(f"expected {expected}: cannot be converted to {unit}") from None
 
 
 def parse_quantity(text: object, unit: str, field: str) -> float:

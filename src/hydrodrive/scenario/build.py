@@ -233,3 +233,88 @@ def settings(model: Any, ctx: Context) -> dict[str, Any]:
         ctx.add("simulation.output_dt", f"must be <= t_end = {model.t_end:g} s "
                 f"(got {dt:g} s)")
     return out
+
+
+# ----------------------------------------------------------------------------- feasibility
+#: bytes one output sample takes in a Result: t and 12 series, float64 [B]
+SAMPLE_BYTES = 13 * 8
+_STEP_FLOOR_SINE = 4.0  # fewest steps per period any solver takes on a smooth wave [-]
+
+
+def feasibility(drive: Any, command: Any, t_end: float, out: dict[str, Any],
+                ctx: Context) -> None:
+    """The checks that need the drive, the command and the settings together, so that
+    ``check`` refuses what ``run`` would refuse or could not hold:
+
+    - ``x0`` within the stroke [0, cylinder.stroke] [m];
+    - the output a run would allocate: ``t_end / output_dt`` samples of
+      :data:`SAMPLE_BYTES` bytes each, at most :data:`hydrodrive.limits.MAX_OUTPUT_SAMPLES`;
+    - the work the command implies: every breakpoint (a switch of a square wave, a table
+      knot) restarts the integrator (one step at least) and every period of a smooth wave
+      takes at least four steps; more than ``max_steps`` is refused before any memory is
+      allocated for the breakpoints.
+    """
+    from hydrodrive.limits import MAX_OUTPUT_SAMPLES
+
+    x0 = out.get("x0")
+    stroke = drive.cylinder.stroke
+    if x0 is not None and not 0.0 <= x0 <= stroke:
+        ctx.add("simulation.x0", f"must be within the stroke, 0 <= x0 <= cylinder.stroke = "
+                f"{stroke * 1e3:g} mm (got {x0:g} m)", x0)
+    dt = out.get("output_dt")
+    if dt is not None:
+        n = t_end / dt + 1.0
+        if not n <= MAX_OUTPUT_SAMPLES:
+            ctx.add("simulation.output_dt", f"t_end / output_dt = {t_end:g} s / {dt:g} s "
+                    f"would store {_count(n)} samples ({_bytes(n * SAMPLE_BYTES)}); at most "
+                    f"{MAX_OUTPUT_SAMPLES:,} samples ({_bytes(MAX_OUTPUT_SAMPLES * SAMPLE_BYTES)})"
+                    ": raise output_dt or shorten t_end", dt)
+    steps = min_steps(command, t_end)
+    limit = out.get("max_steps")
+    if limit is None and steps > 1e5:
+        import inspect
+
+        from hydrodrive.simulation import simulate
+
+        limit = inspect.signature(simulate).parameters["max_steps"].default
+    if limit is not None and not steps <= limit:
+        where = "command.frequency" if isinstance(ctx.raw("command.frequency"),
+                                                  str | int | float) else "command"
+        ctx.add(where, f"over t_end = {t_end:g} s this command needs at least "
+                f"{_count(steps)} solver steps (a restart at every switch, four steps per "
+                f"period of a smooth wave), more than max_steps = {limit:,}: lower the "
+                "frequency, shorten t_end or raise simulation.max_steps")
+
+
+def min_steps(command: Any, t_end: float) -> float:
+    """A lower bound of the solver steps `command` needs over ``t_end`` [s] (float; inf
+    when it overflows), computed without listing the breakpoints."""
+    from hydrodrive import commands as c
+
+    sig = command.reference if isinstance(command, c.Controller) else command
+    if not isinstance(sig, c.Signal):
+        return 1.0
+    total = 1.0
+    for _, leaf in sig._leaves():
+        freq = getattr(leaf, "frequency", None)
+        every = getattr(leaf, "_jump_every", None)
+        if isinstance(leaf, c.Table):
+            total += float(leaf.t.size)
+        elif freq is not None and every is not None:
+            total += t_end * freq / every
+        elif freq is not None:
+            total += _STEP_FLOOR_SINE * t_end * freq
+        else:
+            total += 1.0
+    return total
+
+
+def _count(n: float) -> str:
+    return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}"
+
+
+def _bytes(n: float) -> str:
+    for unit, size in (("TiB", 2.0**40), ("GiB", 2.0**30), ("MiB", 2.0**20)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}" if n < 1e6 * 2.0**40 else f"{n:.3g} bytes"
+    return f"{n / 1024:.3g} kiB"

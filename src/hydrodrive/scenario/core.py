@@ -471,6 +471,8 @@ def _build(data: dict[str, Any], *, text: str, path: Path | None,
                                          check="drive" in models or "drive" not in data)
     command = build.command(models["command"], ctx, "command") if "command" in models else None
     settings = build.settings(models["simulation"], ctx) if "simulation" in models else {}
+    if command is not None and "t_end" in settings and not (problems or ctx.problems):
+        build.feasibility(drive, command, settings["t_end"], settings, ctx)
     problems += ctx.problems
     if problems:
         raise ScenarioError(_mark(_sorted(problems), _override_paths(overrides)), source)

@@ -16,6 +16,7 @@ force) and their annotations must be evaluated where they are written.
 import dataclasses
 import difflib
 import functools
+import math
 from typing import Annotated, Any, ClassVar, Literal, Union
 
 from pydantic import (
@@ -30,6 +31,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from hydrodrive.limits import ATOL_MAX, RTOL_MAX, RTOL_MIN
 from hydrodrive.scenario.units import _Bad, _convert, check_unit, describe_unit
 
 # ------------------------------------------------------------------------------ constants
@@ -156,28 +158,33 @@ def Choice(what: str, options: tuple[str, ...]) -> Any:  # noqa: N802
 
 
 class _Integer:
-    def __init__(self, gt: int) -> None:
-        self.gt = gt
+    def __init__(self, gt: int, le: int) -> None:
+        self.gt, self.le = gt, le
 
     def __call__(self, value: Any) -> int:
         x = value
-        if isinstance(value, float) and value.is_integer():
-            x = int(value)
-        elif isinstance(value, str):
+        expected = f"expected an integer, {self.gt} < n <= {self.le:.0e} (e.g. 100000)"
+        if isinstance(value, str):
             try:
-                x = int(float(value.strip().replace("_", "")))
+                x = float(value.strip().replace("_", ""))
             except ValueError:
-                raise _fail("expected an integer (e.g. 100000)") from None
+                raise _fail(expected) from None
+        if isinstance(x, float):
+            if not (math.isfinite(x) and x.is_integer()):
+                raise _fail(expected)
+            if not self.gt < x <= self.le:  # before int(): 1e300 is an integer too
+                raise _fail(f"{expected}; got {x:g}")
+            x = int(x)
         if isinstance(x, bool) or not isinstance(x, int):
-            raise _fail("expected an integer (e.g. 100000)")
-        if not x > self.gt:
-            raise _fail(f"must be an integer > {self.gt}")
+            raise _fail(expected)
+        if not self.gt < x <= self.le:
+            raise _fail(f"{expected}; got {x:.6g}")
         return x
 
 
-def Integer(gt: int = 0) -> Any:  # noqa: N802
-    """Annotation of an integer field (> `gt`)."""
-    return Annotated[Any, BeforeValidator(_Integer(gt))]
+def Integer(gt: int = 0, le: int = 10**12) -> Any:  # noqa: N802
+    """Annotation of an integer field (`gt` < n <= `le`)."""
+    return Annotated[Any, BeforeValidator(_Integer(gt, le))]
 
 
 def _boolean(value: Any) -> bool:
@@ -402,17 +409,22 @@ def drive_model() -> type[Strict]:
 
 
 # ----------------------------------------------------------------------------- simulation
+#: shortest simulated time [s]: a thousandth of the fastest time scale of the model (the
+#: valve's, about a millisecond); shorter runs (5e-324 s) are typing errors
+T_END_MIN = 1e-6
+
+
 class Simulation(Strict):
     """``[simulation]``: the keyword arguments of ``simulate()``."""
 
     _what: ClassVar[str] = "simulation setting"
 
-    t_end: Q("s", gt=0.0)
+    t_end: Q("s", ge=T_END_MIN)
     model: Choice("model", MODELS) = "generalised"
     x_factor: Choice("x_factor method", X_FACTORS) = "exact"
     x_rate: Boolean = None
-    rtol: Q("-", gt=0.0, le=0.1) = None
-    atol: Q("-", gt=0.0) = None
+    rtol: Q("-", ge=RTOL_MIN, le=RTOL_MAX) = None
+    atol: Q("-", gt=0.0, le=ATOL_MAX) = None
     output_dt: Q("s", gt=0.0) = None
     x0: Q("m") = None
     solver: Choice("solver", SOLVERS) = None

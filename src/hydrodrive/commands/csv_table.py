@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
+import stat
 from pathlib import Path
 
 from hydrodrive.commands.signals import Table
@@ -12,7 +14,8 @@ from hydrodrive.errors import ParameterError
 
 
 def table_from_csv(
-    path: str | os.PathLike[str], time_column: str = "t", value_column: str | None = None
+    path: str | os.PathLike[str], time_column: str = "t", value_column: str | None = None,
+    time_unit: str | None = None,
 ) -> Table:
     """Read a table signal from a CSV file with a header row.
 
@@ -25,6 +28,9 @@ def table_from_csv(
     value_column : str or None
         Name of the column of values (e.g. [V]). None: the file must have exactly one column
         besides ``time_column``, and that one is used.
+    time_unit : str or None
+        Unit of the time column: ``"s"`` (the default, also for None), ``"ms"``, ``"us"``
+        (``"µs"``), ``"min"`` or ``"h"``; the knots are converted to seconds.
 
     Returns
     -------
@@ -36,16 +42,26 @@ def table_from_csv(
     ParameterError
         File missing or empty, a column missing, fewer than 2 data rows, an empty,
         non-numeric, NaN or infinite cell, or times not strictly increasing. The field names
-        the file, the column and the line (1-based, the header is line 1).
+        the file, the column and the line (1-based, the header is line 1); also for a file
+        that is not a regular file (a device such as /dev/zero, a pipe) or is larger than
+        :data:`MAX_CSV_BYTES`, and an unknown `time_unit`.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "cmd.csv"
+    >>> _ = f.write_text("t,u\\n0,0\\n500,2\\n")
+    >>> table_from_csv(f, time_unit="ms").t.tolist()
+    [0.0, 0.5]
     """
+    scale = _time_scale(time_unit)
     p = Path(path)
     name = p.name
+    text = _read(p)
     try:
-        with p.open(newline="", encoding="utf-8-sig") as fh:
-            rows = [(i, row) for i, row in enumerate(csv.reader(fh), start=1) if row]
-    except FileNotFoundError:
-        raise ParameterError("table_from_csv.path", str(p), "file not found") from None
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        rows = [(i, row) for i, row in enumerate(csv.reader(io.StringIO(text, newline="")),
+                                                  start=1) if row]
+    except csv.Error as exc:
         raise ParameterError("table_from_csv.path", str(p), f"cannot be read: {exc}") from None
     if not rows:
         raise ParameterError(f"{name}", str(p), "is empty; needs a header and 2 data rows")
@@ -91,7 +107,51 @@ def table_from_csv(
             )
         times.append(t)
         values.append(v)
-    return Table(times, values)
+    return Table([t * scale for t in times], values)
+
+
+#: largest CSV file read [bytes]; a command table of a million knots is ~30 MB
+MAX_CSV_BYTES = 64 << 20
+#: units of ``time_unit`` -> seconds
+TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "μs": 1e-6, "min": 60.0,
+              "h": 3600.0}
+
+
+def _time_scale(unit: str | None) -> float:
+    if unit is None:
+        return 1.0
+    if unit not in TIME_UNITS:
+        raise ParameterError("table_from_csv.time_unit", unit,
+                             "must be one of " + ", ".join(TIME_UNITS))
+    return TIME_UNITS[unit]
+
+
+def _read(p: Path) -> str:
+    """The text of the regular file `p`, at most MAX_CSV_BYTES (a UTF-8 BOM is dropped)."""
+    field = "table_from_csv.path"
+    if "\0" in str(p):
+        raise ParameterError(field, str(p).replace("\0", "\\0"), "a path cannot hold a NUL byte")
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise ParameterError(field, str(p), "file not found") from None
+    except OSError as exc:
+        raise ParameterError(field, str(p), f"cannot be read: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise ParameterError(field, str(p), "is not a regular file (a folder, device or pipe)")
+    try:
+        with open(p, "rb") as fh:
+            data = fh.read(MAX_CSV_BYTES + 1)
+    except OSError as exc:
+        raise ParameterError(field, str(p), f"cannot be read: {exc.strerror or exc}") from None
+    if len(data) > MAX_CSV_BYTES:
+        raise ParameterError(field, str(p), f"is larger than the limit of {MAX_CSV_BYTES:,} "
+                             "bytes")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(field, str(p), f"cannot be read: not UTF-8 (byte {exc.start})"
+                             ) from None
 
 
 def _cell(name: str, column: str, line: int, row: list[str], index: int) -> float:

@@ -32,6 +32,13 @@ __all__ = [
 DEFAULT_PRESET = "moog76-102"
 _ROOTS = ("drive", "command", "simulation")
 
+#: input limits (docs/scenarios.md, "Limits"): a scenario is a small hand-written file
+MAX_FILE_BYTES = 1 << 20  # scenario file size [bytes]
+MAX_DEPTH = 32  # nesting of tables and arrays, and of --set key paths [-]
+MAX_NODES = 200_000  # keys, array entries and values in one scenario [-]
+MAX_STRING = 4096  # characters of one string value or key [-]
+MAX_PROBLEMS = 25  # problems listed in one message; the rest are counted [-]
+
 
 # ---------------------------------------------------------------------------------- errors
 class ScenarioError(ParameterError):
@@ -49,12 +56,14 @@ class ScenarioError(ParameterError):
         super().__init__(first[0], first[1], first[2])
         self.problems = list(problems)
         self.source = source
-        lines = [_line(*p) for p in problems]
+        lines = [_line(*p) for p in problems[:MAX_PROBLEMS]]
+        if len(problems) > MAX_PROBLEMS:
+            lines.append(f"... and {len(problems) - MAX_PROBLEMS} more problems")
         where = f"{source}: " if source else ""
-        if len(lines) == 1:
+        if len(problems) == 1:
             msg = where + lines[0]
         else:
-            msg = f"{where}{len(lines)} problems:\n" + "\n".join("  " + ln for ln in lines)
+            msg = f"{where}{len(problems)} problems:\n" + "\n".join("  " + ln for ln in lines)
         self.args = (msg,)
 
 
@@ -200,9 +209,16 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
     example = 'expected path=value, e.g. supply.ps="100 bar" or simulation.t_end=2s'
     if not isinstance(text, str) or "=" not in text:
         raise ParameterError("--set", text, example)
+    if len(text) > MAX_STRING:
+        raise ParameterError("--set", text, f"longer than {MAX_STRING} characters")
     key, _, raw = text.partition("=")
     key, raw = key.strip(), raw.strip()
-    parts: list[str | int] = [int(p) if p.isdigit() else p for p in key.split(".")]
+    if "\0" in text:
+        raise ParameterError("--set", text, "holds a NUL byte")
+    if key.count(".") >= MAX_DEPTH:
+        raise ParameterError("--set", text, f"the key path is deeper than {MAX_DEPTH} levels")
+    parts: list[str | int] = [int(p) if p.isdigit() and len(p) < 10 else p
+                              for p in key.split(".")]
     if not key or any(p == "" for p in parts) or not raw:
         raise ParameterError("--set", text, example)
     if parts[0] in COMPONENTS or parts[0] == "preset":
@@ -218,6 +234,12 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw
+    except (RecursionError, ValueError) as exc:  # nesting; an integer of > 4300 digits
+        raise ParameterError("--set", text, f"the value cannot be read ({_toml_reason(exc)})"
+                             ) from None
+    problem = _limits(value, len(parts))
+    if problem:
+        raise ParameterError("--set", text, problem)
     return parts, value
 
 
@@ -416,15 +438,44 @@ def load_scenario(
         unreadable or not valid TOML, or for any invalid key or value, all listed.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ParameterError("scenario", str(p), "file not found") from None
-    except IsADirectoryError:
-        raise ParameterError("scenario", str(p), "is a folder, expected a .toml file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParameterError("scenario", str(p), f"cannot be read ({exc})") from None
+    text = read_text_file(p, "scenario", MAX_FILE_BYTES, "a .toml file")
     return loads_scenario(text, overrides, path=p)
+
+
+def read_text_file(p: Path, field: str, max_bytes: int, what: str) -> str:
+    """The UTF-8 text of the regular file `p` (a byte-order mark is dropped), read up to
+    `max_bytes`; a ParameterError naming `field` for anything else (missing, a folder, a
+    device or pipe such as /dev/zero, too large, not UTF-8, a NUL byte in the path)."""
+    import os
+    import stat
+
+    if "\0" in str(p):
+        raise ParameterError(field, str(p).replace("\0", "\\0"), "a path cannot hold a NUL byte")
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise ParameterError(field, str(p), "file not found") from None
+    except OSError as exc:
+        raise ParameterError(field, str(p), f"cannot be read ({exc.strerror or exc})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise ParameterError(field, str(p), f"is a folder, expected {what}")
+    if not stat.S_ISREG(st.st_mode):
+        raise ParameterError(field, str(p), f"is not a regular file (a device or pipe), "
+                             f"expected {what}")
+    if st.st_size > max_bytes:
+        raise ParameterError(field, str(p), f"is {st.st_size:,} bytes, more than the limit "
+                             f"of {max_bytes:,} bytes")
+    try:
+        with open(p, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise ParameterError(field, str(p), f"cannot be read ({exc.strerror or exc})") from None
+    if len(data) > max_bytes:
+        raise ParameterError(field, str(p), f"is more than the limit of {max_bytes:,} bytes")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(field, str(p), f"is not UTF-8 text (byte {exc.start})") from None
 
 
 def loads_scenario(
@@ -433,14 +484,54 @@ def loads_scenario(
     """Like :func:`load_scenario`, from TOML text; `path` names it and anchors CSV files."""
     p = Path(path) if path is not None else None
     source = str(p) if p is not None else None
+    if len(text) > MAX_FILE_BYTES:
+        raise ParameterError("scenario", source or "<text>", f"is {len(text):,} characters, "
+                             f"more than the limit of {MAX_FILE_BYTES:,}")
     try:
-        data = tomllib.loads(text)
+        data = tomllib.loads(text.removeprefix("\ufeff"))  # a BOM, as in CSV files
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError("scenario", source or "<text>",
                              f"is not valid TOML: {exc}") from None
+    except (RecursionError, ValueError) as exc:
+        raise ParameterError("scenario", source or "<text>",
+                             f"cannot be read: {_toml_reason(exc)}") from None
+    problem = _limits(data)
+    if problem:
+        raise ParameterError("scenario", source or "<text>", problem)
     overrides = tuple(overrides)
     data = apply_overrides(data, overrides)
     return _build(data, text=text, path=p, overrides=overrides)
+
+
+def _toml_reason(exc: BaseException) -> str:
+    if isinstance(exc, RecursionError):
+        return f"tables or arrays nested deeper than {MAX_DEPTH} levels"
+    if "digits" in str(exc):
+        return "an integer literal of more than 4300 digits"
+    return str(exc)[:200]
+
+
+def _limits(data: Any, depth0: int = 0) -> str | None:
+    """Why `data` (TOML values) exceeds the input limits, or None. Iterative: any depth."""
+    stack = [(data, depth0)]
+    nodes = 0
+    while stack:
+        node, depth = stack.pop()
+        nodes += 1
+        if nodes > MAX_NODES:
+            return f"more than {MAX_NODES:,} keys and values"
+        if depth > MAX_DEPTH:
+            return f"tables, arrays or dotted keys nested deeper than {MAX_DEPTH} levels"
+        if isinstance(node, dict):
+            for key, value in node.items():
+                if len(key) > MAX_STRING:
+                    return f"a key longer than {MAX_STRING} characters"
+                stack.append((value, depth + 1))
+        elif isinstance(node, list):
+            stack.extend((v, depth + 1) for v in node)
+        elif isinstance(node, str) and len(node) > MAX_STRING:
+            return f"a string longer than {MAX_STRING} characters"
+    return None
 
 
 def _build(data: dict[str, Any], *, text: str, path: Path | None,

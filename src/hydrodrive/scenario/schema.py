@@ -308,6 +308,16 @@ def _signal_models(unit: str) -> dict[str, type[Strict]]:
     return models
 
 
+#: most terms of one sum [-] (each is a primitive signal evaluated at every step)
+MAX_TERMS = 256
+
+
+def _few_terms(value: Any) -> Any:
+    if isinstance(value, list) and len(value) > MAX_TERMS:
+        raise _fail(f"a sum holds at most {MAX_TERMS} terms (got {len(value)})")
+    return value
+
+
 def _union(models: list[type[Strict]]) -> Any:
     return Annotated[Union[tuple(models)], Field(discriminator="type")]  # noqa: UP007
 
@@ -322,7 +332,7 @@ def signal_types(unit: str) -> dict[str, type[Strict]]:
         """``[[...terms]]``: the sum of primitive signals."""
 
         type: Literal["sum"]
-        terms: Annotated[list[Term], Field(min_length=1)]
+        terms: Annotated[list[Term], BeforeValidator(_few_terms), Field(min_length=1)]
 
     SumSignal.unit = unit  # type: ignore[attr-defined]
     SumSignal._what = 'key for type = "sum"'

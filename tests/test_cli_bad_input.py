@@ -242,6 +242,18 @@ CASES = [
          expect=("command.terms", "at most 256 terms")),
     Case("many-unknown-keys", toml=add("[drive.supply]\n" + "".join(
         f"k{i} = 1\n" for i in range(2000))), expect=("2000 problems", "... and 1975 more")),
+    # issue 7 item 12: messages say what is wrong, with the key path as written
+    Case("nested-sum", toml=BASE.replace(
+        'type = "square"\namplitude = "5 V"\nfrequency = "0.5 Hz"\n',
+        'type = "sum"\n[[command.terms]]\ntype = "sum"\n[[command.terms.terms]]\n'
+        'type = "constant"\nlevel = "1 V"\n'),
+         expect=('command.terms[0].type = "sum": a sum cannot hold another sum',)),
+    Case("no-value-segment", toml=add("[drive.load]\nforce = true"),
+         expect=("drive.load.force = true: expected a force", )),
+    Case("no-value-segment-reference",
+         toml='[command]\ntype = "position_control"\nkp = "500 V/m"\nreference = [1]\n'
+              '[simulation]\nt_end = "0.05 s"\n',
+         expect=("command.reference = [1]: expected a length", )),
     Case("deep-unit-parentheses", args=["--set", "supply.ps=1 " + "(" * 330 + "bar" + ")" * 330],
          expect=("drive.supply.ps", "longer than 100 characters")),
 ]

@@ -396,3 +396,34 @@ def test_examples_load_without_pint() -> None:
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
+
+
+# ------------------------------------------------------------- issue 7 items 11-12
+def test_utf8_bom_is_accepted_in_toml(tmp_path) -> None:
+    from hydrodrive.scenario import load_scenario
+
+    f = tmp_path / "bom.toml"
+    f.write_bytes(b"\xef\xbb\xbf" + b'[command]\ntype = "step"\nlevel = "1 V"\n'
+                  b'[simulation]\nt_end = "0.1 s"\n')
+    assert load_scenario(f).command.level == 1.0
+
+
+def test_messages_show_numpy_scalars_as_numbers() -> None:
+    import numpy as np
+
+    assert str(ParameterError("f", np.float64(1.5), "must be > 2")) == "f = 1.5: must be > 2"
+    long = str(ParameterError("f", "x" * 10_000, "too long"))
+    assert len(long) < 300 and "10002 characters" in long
+
+
+def test_csv_table_time_unit(tmp_path) -> None:
+    from hydrodrive.commands import table_from_csv
+
+    f = tmp_path / "cmd.csv"
+    f.write_text("t,u\n0,0\n500,2\n1500,2\n")
+    assert table_from_csv(f, time_unit="ms").t.tolist() == [0.0, 0.5, 1.5]
+    assert table_from_csv(f).t.tolist() == [0.0, 500.0, 1500.0]
+    with pytest.raises(ParameterError, match="time_unit"):
+        table_from_csv(f, time_unit="fortnight")
+    with pytest.raises(ParameterError, match="not a regular file"):
+        table_from_csv("/dev/zero")

@@ -108,7 +108,7 @@ def _walk(data: Any, loc: tuple[Any, ...]) -> tuple[str, Any]:
         elif isinstance(value, list) and isinstance(elem, int) and 0 <= elem < len(value):
             parts[-1] = f"{parts[-1]}[{elem}]" if parts else f"[{elem}]"
             value = value[elem]
-        elif last:
+        elif last and elem not in ("signal", "value"):
             parts.append(str(elem))
             value = _MISSING
         # else: a union tag (the signal type, or "signal"/"value"): not part of the path
@@ -123,7 +123,12 @@ def _problems_from_validation(
     exc: Any, data: dict[str, Any], prefix: tuple[str, ...] = ()
 ) -> list[tuple[str, Any, str]]:
     """Turn a pydantic ValidationError into ``(path, value, allowed)`` triples."""
-    from hydrodrive.scenario.schema import COMMAND_TYPES, OPEN_LOOP_TYPES, unknown
+    from hydrodrive.scenario.schema import (
+        COMMAND_TYPES,
+        CONTROL_TYPES,
+        OPEN_LOOP_TYPES,
+        unknown,
+    )
 
     out: list[tuple[str, Any, str]] = []
     errors = list(exc.errors(include_url=False))
@@ -143,11 +148,19 @@ def _problems_from_validation(
             out.append((path, value, ctx["reason"]))
             continue
         root = path.split(".")[0].split("[")[0]
-        types = COMMAND_TYPES if root == "command" and "reference" not in path else (
-            *OPEN_LOOP_TYPES, "sum")
+        in_sum = path.rsplit(".", 1)[-1].startswith("terms[")
+        types = OPEN_LOOP_TYPES if in_sum else (
+            COMMAND_TYPES if root == "command" and "reference" not in path
+            else (*OPEN_LOOP_TYPES, "sum"))
         if kind == "union_tag_invalid":
             tag = ctx.get("tag", "")
             value = value.get("type") if isinstance(value, dict) else value
+            if in_sum and tag in ("sum", *CONTROL_TYPES):
+                what = "another sum" if tag == "sum" else "a controller"
+                out.append((f"{path}.type", value, f"a sum cannot hold {what}: its terms are "
+                            "primitive signals (" + ", ".join(types) + "); write the inner "
+                            "terms into the outer sum"))
+                continue
             out.append((f"{path}.type", value, unknown("signal type", tag, types)))
         elif kind == "union_tag_not_found":
             out.append((f"{path}.type", _MISSING,

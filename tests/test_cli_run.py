@@ -223,6 +223,31 @@ def test_progress_bar_for_slow_runs(tmp_path: Path, capsys, monkeypatch) -> None
     assert len(calls) > 5 and calls[-1] == pytest.approx(0.2)
 
 
+def test_progress_while_writing_outputs(tmp_path: Path, capsys, monkeypatch) -> None:
+    """Writing the outputs and drawing the figure are shown as stages of a bar too."""
+    from hydrodrive.cli import run as run_module
+
+    labels = []
+    monkeypatch.setattr(run_module._Stages, "min_samples", 0)
+    original = run_module._Stages.__call__
+
+    def spy(self, label):
+        labels.append((label, self.bar is not None))
+        original(self, label)
+
+    monkeypatch.setattr(run_module._Stages, "__call__", spy)
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "p", *SHORT], capsys)
+    assert code == 0, err
+    assert [lab for lab, _ in labels] == [
+        "writing timeseries.parquet", "drawing figure.png", "writing figure.svg",
+        "writing summary.json", "moving the files into place"]
+    assert all(shown for _, shown in labels)
+    labels.clear()
+    assert cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "q", "-q", *SHORT],
+               capsys)[0] == 0
+    assert labels and not any(shown for _, shown in labels)  # --quiet: no bar
+
+
 # ---------------------------------------------------------------------------------- check
 def test_check_table(capsys) -> None:
     code, stdout, _ = cli(["check", EXAMPLES / "underlap_sine.toml"], capsys)

@@ -104,8 +104,10 @@ def run(
                 # shown once, below, as "warning: ..." lines; kept in summary.json
                 warnings.simplefilter("ignore", ModelValidityWarning)
                 result = sc.run(progress=progress)
-            written = _write_all(claim.tmp, result, sc, fmt.value, out)
-            claim.commit(written)
+            with _Stages(quiet, len(result)) as stage:
+                written = _write_all(claim.tmp, result, sc, fmt.value, out, stage)
+                stage("moving the files into place")
+                claim.commit(written)
         except OSError as exc:
             raise _fs_error("output", out, exc) from None
     if not quiet:
@@ -124,16 +126,23 @@ def _claim(out: Path, force: bool) -> Any:
         raise _fs_error("output", out, exc) from None
 
 
-def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path) -> list[str]:
-    """Write every output file into `tmp` (each one atomically); return their names."""
+def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path,
+               stage: Any = None) -> list[str]:
+    """Write every output file into `tmp` (each one atomically); return their names.
+    ``stage(label)`` is called before each step (the CLI shows it)."""
     from hydrodrive._io import atomic_path, atomic_write_text
 
+    stage = stage or (lambda label: None)
     series = _FILES[fmt]
+    stage(f"writing {series}")
     result.save(tmp / series, format=fmt)
+    stage("drawing figure.png")
     fig = result.plot(tmp / "figure.png")
+    stage("writing figure.svg")
     with atomic_path(tmp / "figure.svg") as p:
         fig.savefig(p, format="svg")
     files = [series, "figure.png", "figure.svg", "summary.json"]
+    stage("writing summary.json")
     atomic_write_text(tmp / "summary.json", _summary_json(result, sc, files, out))
     return files
 
@@ -192,6 +201,44 @@ class _Progress:
             self.bar.start()
             self.task = self.bar.add_task("sim", total=float(t_end))
         self.bar.update(self.task, completed=float(t_done))
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+class _Stages:
+    """``stage(label)`` callback: a rich bar on stderr over the steps that write the
+    outputs (series file, figures, summary, the final move), for results large enough for
+    writing to take a while (more than ``min_samples``)."""
+
+    min_samples = 200_000
+    steps = 5  # the four stages of _write_all and the move into place
+
+    def __init__(self, quiet: bool, n_samples: int) -> None:
+        self.show = not quiet and n_samples > self.min_samples
+        self.bar: Any = None
+        self.task: Any = None
+        self.done = 0
+
+    def __enter__(self) -> _Stages:
+        if self.show:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self.bar = Progress(
+                TextColumn("{task.description}"), BarColumn(),
+                TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
+                console=Console(stderr=True), transient=True,
+            )
+            self.bar.start()
+            self.task = self.bar.add_task("writing outputs", total=self.steps)
+        return self
+
+    def __call__(self, label: str) -> None:
+        if self.bar is not None:
+            self.bar.update(self.task, completed=self.done, description=label)
+        self.done += 1
 
     def __exit__(self, *exc: object) -> None:
         if self.bar is not None:

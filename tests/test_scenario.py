@@ -191,7 +191,7 @@ def test_default_preset_and_changes() -> None:
 
 
 def test_special_drive_fields() -> None:
-    s = scen('[drive.ports]\nlaps = ["1 um", 2e-6, "3 um", "4 um"]\n'
+    s = scen('[drive.ports]\nlaps = ["1 um", "2e-6 m", "3 um", "4 um"]\n'
              '[drive.load]\nstatic = "200 N"\nforce = { type = "step", level = "1 kN", '
              't0 = "0.5 s" }\n[drive.valve]\norder = 2\nwn = "50 Hz"\n' + STEP + SIM)
     assert s.drive.ports.laps == pytest.approx((1e-6, 2e-6, 3e-6, 4e-6))
@@ -203,7 +203,7 @@ def test_special_drive_fields() -> None:
 
 
 def test_all_problems_are_listed() -> None:
-    text = ('[drive.supply]\nps = "70 kg"\n[drive.cylinder]\na1 = -1\n'
+    text = ('[drive.supply]\nps = "70 kg"\n[drive.cylinder]\na1 = "-1 m^2"\n'
             '[command]\ntype = "square"\namplitude = "5 V"\nfrequency = "0 Hz"\n'
             '[simulation]\nt_end = "1 s"\nmodel = "x"\n')
     with pytest.raises(ScenarioError) as info:
@@ -215,7 +215,7 @@ def test_all_problems_are_listed() -> None:
     assert isinstance(info.value, ParameterError)
     # once the schema is satisfied, the Drive's own checks are reported the same way
     with pytest.raises(ScenarioError) as info:
-        scen('[drive.cylinder]\na1 = -1\nv01 = "-1 L"\n' + STEP + SIM)
+        scen('[drive.cylinder]\na1 = "-1 m^2"\nv01 = "-1 L"\n' + STEP + SIM)
     assert [p[0] for p in info.value.problems] == ["drive.cylinder.a1", "drive.cylinder.v01"]
     assert 'drive.cylinder.v01 = "-1 L": must be >= 0' in str(info.value)
 
@@ -250,15 +250,15 @@ def test_unknown_key_does_not_hide_the_other_problems_of_its_table() -> None:
     [
         ('type = "step"\nlevel = "2 V"\nt0 = "10 ms"', c.step(2.0, 0.01)),
         ('type = "constant"\nlevel = "1500 mV"', c.constant(1.5)),
-        ('type = "ramp"\nslope = "2 V/s"\nt0 = 0.1', c.ramp(2.0, 0.1)),
-        ('type = "square"\namplitude = 5\nfrequency = "2 Hz"\noffset = "1 V"',
+        ('type = "ramp"\nslope = "2 V/s"\nt0 = "0.1 s"', c.ramp(2.0, 0.1)),
+        ('type = "square"\namplitude = "5 V"\nfrequency = "2 Hz"\noffset = "1 V"',
          c.square(5.0, 2.0, 1.0)),
         ('type = "sawtooth"\namplitude = "7.67 V"\nfrequency = "500 mHz"',
          c.sawtooth(7.67, 0.5)),
-        ('type = "triangle"\namplitude = "1 V"\nfrequency = 1', c.triangle(1.0, 1.0)),
+        ('type = "triangle"\namplitude = "1 V"\nfrequency = "1 Hz"', c.triangle(1.0, 1.0)),
         ('type = "sine"\namplitude = "1 V"\nfrequency = "1 Hz"\nphase = "90 deg"',
          c.sine(1.0, 1.0, 0.0, math.pi / 2)),
-        ('type = "table"\nt = [0, "0.5 s", 1]\nvalues = [0, "2 V", 2]',
+        ('type = "table"\nt = [0, "0.5 s", "1 s"]\nvalues = [0, "2 V", "2 V"]',
          c.table([0.0, 0.5, 1.0], [0.0, 2.0, 2.0])),
     ],
 )
@@ -268,7 +268,7 @@ def test_signal_types(table, expected) -> None:
 
 
 def test_sum_of_terms() -> None:
-    s = scen('[command]\ntype = "sum"\n[[command.terms]]\ntype = "step"\nlevel = 1\n'
+    s = scen('[command]\ntype = "sum"\n[[command.terms]]\ntype = "step"\nlevel = "1 V"\n'
              '[[command.terms]]\ntype = "sine"\namplitude = "0.5 V"\nfrequency = "2 Hz"\n'
              + SIM)
     expected = c.step(1.0) + c.sine(0.5, 2.0)
@@ -280,7 +280,7 @@ def test_closed_loop() -> None:
     s = scen('[command]\ntype = "velocity_control"\nkp = "100 V/(m/s)"\nki = "20 V/m"\n'
              'u_max = "8 V"\n[command.reference]\ntype = "step"\nlevel = "90 mm/s"\n' + SIM)
     assert s.command == c.velocity_control(c.step(0.09), kp=100.0, ki=20.0, u_max=8.0)
-    s = scen('[command]\ntype = "position_control"\nkp = 500\nreference = "10 cm"\n' + SIM)
+    s = scen('[command]\ntype = "position_control"\nkp = "500 V/m"\nreference = "10 cm"\n' + SIM)
     assert s.command == c.position_control(0.1, kp=500.0)
 
 
@@ -427,3 +427,22 @@ def test_csv_table_time_unit(tmp_path) -> None:
         table_from_csv(f, time_unit="fortnight")
     with pytest.raises(ParameterError, match="not a regular file"):
         table_from_csv("/dev/zero")
+
+
+# ------------------------------------------------------------- issue 9 item 4: units
+def test_bare_number_for_a_dimensional_key_is_refused() -> None:
+    with pytest.raises(ScenarioError) as info:
+        scen(STEP + SIM, overrides=["supply.ps=210"])
+    msg = str(info.value)
+    assert 'drive.supply.ps = 210: a bare number needs a unit' in msg and '"210 Pa"' in msg
+    # zero and dimensionless keys may be bare
+    s = scen("[drive.cylinder]\nv01 = 0\n[drive.valve]\nzeta = 0.7\n" + STEP + SIM)
+    assert s.drive.cylinder.v01 == 0.0 and s.drive.valve.zeta == 0.7
+
+
+def test_drive_replace_accepts_a_quantity_string() -> None:
+    d = presets.get("moog76-102")
+    assert d.replace(**{"supply.ps": "210 bar"}).supply.ps == 2.1e7
+    assert d.replace(supply={"ps": "100 bar"}).supply.ps == 1e7
+    with pytest.raises(ParameterError, match="got mass"):
+        d.replace(**{"supply.ps": "210 kg"})

@@ -92,6 +92,15 @@ def _num(
     return x
 
 
+def _from_text(path: str, value: Any) -> Any:
+    """A quantity string for a field (``"210 bar"``) as its SI float; anything else as is."""
+    if not isinstance(value, str) or path not in UNITS:
+        return value
+    from hydrodrive.scenario.units import parse_quantity  # the user layer's one unit parser
+
+    return parse_quantity(value, UNITS[path], path)
+
+
 def _is_signal(obj: object) -> bool:
     """Duck-typed check for a :mod:`hydrodrive.commands` signal."""
     return callable(getattr(obj, "pack", None)) and callable(getattr(obj, "breakpoints", None))
@@ -618,8 +627,10 @@ class Drive:
         **changes
             Either ``component=<component object>`` (``supply=Supply(ps=1e7)``), or
             ``component=<dict of field changes>``, or dotted paths in SI units
-            (``**{"supply.ps": 1e7}``). Whole components are applied first, then the dotted
-            paths; all cross-component checks run once, on the result.
+            (``**{"supply.ps": 1e7}``). A field value may also be a quantity string with
+            units (``**{"supply.ps": "210 bar"}``, read as in scenario files). Whole
+            components are applied first, then the dotted paths; all cross-component checks
+            run once, on the result.
 
         Returns
         -------
@@ -642,9 +653,10 @@ class Drive:
             if dot:
                 if not fname:
                     raise ParameterError(key, value, "a field name must follow the dot")
-                dotted.setdefault(comp, {})[fname] = value
+                dotted.setdefault(comp, {})[fname] = _from_text(key, value)
             elif isinstance(value, Mapping):
-                dotted.setdefault(comp, {}).update(value)
+                dotted.setdefault(comp, {}).update(
+                    {k: _from_text(f"{comp}.{k}", v) for k, v in value.items()})
             else:
                 if not isinstance(value, _COMPONENTS[comp]):
                     raise ParameterError(

@@ -1,7 +1,8 @@
 """Scenario files: a drive (a preset plus changes), a command and simulation settings in TOML.
 
 Quantities carry units as written on datasheets (``"70 bar"``, ``"11.43 cm^2"``,
-``"6 L/min"``); bare numbers are SI. Every key is checked, every value is checked for
+``"6 L/min"``); a bare number for a key with a unit is refused (docs/scenarios.md,
+"Units"). Every key is checked, every value is checked for
 dimension and range, and all problems are reported at once as a
 :class:`hydrodrive.errors.ParameterError` naming the key path, the value and what is allowed.
 The schema is documented in ``docs/scenarios.md``; the paper's cases are in ``examples/``.

@@ -32,7 +32,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from hydrodrive.limits import ATOL_MAX, RTOL_MAX, RTOL_MIN
-from hydrodrive.scenario.units import _Bad, _convert, check_unit, describe_unit
+from hydrodrive.scenario.units import KINDS, _Bad, _convert, check_unit, describe_unit
 
 # ------------------------------------------------------------------------------ constants
 MODELS = ("generalised", "fundamental")
@@ -85,6 +85,9 @@ class _Quantity:
     def __call__(self, value: Any) -> float | None:
         if self.nullable and isinstance(value, str) and value.strip().lower() == "none":
             return None
+        bare = bare_number_problem(value, self.unit)
+        if bare:
+            raise _fail(bare)
         try:
             x = _convert(value, self.unit)
         except _Bad as exc:
@@ -102,6 +105,32 @@ class _Quantity:
         if self.le is not None and not x <= self.le:
             raise _fail(f"must be <= {self.le:g}{u} (got {x:g}{u})")
         return x
+
+
+def bare_number_problem(value: Any, unit: str) -> str | None:
+    """Why `value` may not stand for a quantity in `unit`: a bare number (or a string holding
+    only a number) for a dimensional key is refused, since ``ps = 210`` would silently be
+    210 Pa (docs/scenarios.md, "Units"). Zero (the same in every unit) and dimensionless keys
+    (unit ``"-"``) may be bare. None when `value` is acceptable."""
+    if unit in ("-", ""):
+        return None
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, str):
+        try:
+            number = float(value.strip())
+        except ValueError:
+            return None
+        text = value.strip()
+    elif isinstance(value, int | float):
+        number, text = float(value), repr(value)
+    else:
+        return None
+    if number == 0.0:
+        return None
+    kind, example = KINDS.get(unit, (f"a quantity in {unit}", f"1 {unit}"))
+    return (f"a bare number needs a unit: {kind} is written like \"{example}\" (write "
+            f"\"{text} {unit}\" if SI is meant)")
 
 
 def Q(unit: str, **bounds: Any) -> Any:  # noqa: N802 - reads like a type in annotations
@@ -128,6 +157,9 @@ class _QuantityArray:
             raise _fail(f"expected {what}; got {len(value)} values")
         out = []
         for i, item in enumerate(value):
+            bare = bare_number_problem(item, self.unit)
+            if bare:
+                raise _fail(f"element [{i}] = {item!r}: {bare}")
             try:
                 out.append(_convert(item, self.unit))
             except _Bad as exc:

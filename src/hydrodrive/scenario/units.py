@@ -1,7 +1,8 @@
 """Quantities with units as engineers write them: ``"70 bar"``, ``"11.43 cm^2"``, ``"6 L/min"``.
 
 One shared pint ``UnitRegistry`` is created on first use only (pint's import and registry
-build cost about half a second); bare numbers and plain numeric strings are taken as SI, and
+build cost about half a second); :func:`parse_quantity` takes bare numbers and plain numeric
+strings as SI (the scenario schema refuses them for dimensional keys first), and
 the common units ("70 bar", "11.43 cm^2", "6 L/min" ...) are read by the small exact parser
 of :mod:`hydrodrive.scenario._fastunits`, so most scenarios never load pint at all.
 Every conversion is checked for dimension against the expected SI unit, and an error names

@@ -103,7 +103,7 @@ CASES = [
          expect=("drive.supply.ps", "must be > supply.pt")),
     Case("t_end-zero", toml=edit('t_end = "0.05 s"', 't_end = "0 s"'),
          expect=("simulation.t_end", "must be >= 1e-06 s")),
-    Case("unknown-model", toml=edit("[simulation]", '[simulation]\nmodel = "generalized"'),
+    Case("unknown-model", toml=edit("[simulation]", '[simulation]\nmodel = "generalsed"'),
          expect=("simulation.model", "did you mean 'generalised'?", "fundamental")),
     Case("unknown-x-factor", args=["--x-factor", "quartik"],
          expect=("simulation.x_factor", "did you mean 'quartic'?", "numerical", "(from --set)")),

@@ -257,6 +257,25 @@ def test_check_table(capsys) -> None:
     assert "sine(" in stdout
 
 
+def test_check_and_presets_print_engineering_units(capsys, monkeypatch) -> None:
+    monkeypatch.setenv("COLUMNS", "200")
+    code, stdout, _ = cli(["check", EXAMPLES / "underlap_sine.toml"], capsys)
+    assert code == 0
+    for header in ("field", "value", "unit", "SI value", "changed"):
+        assert header in stdout
+    lines = {ln.split()[1]: ln for ln in stdout.splitlines() if ln.startswith("│")}
+    assert "70" in lines["supply.ps"] and "bar" in lines["supply.ps"]
+    assert "50.8" in lines["ports.underlap"] and "µm" in lines["ports.underlap"]
+    assert "11.43" in lines["cylinder.a1"] and "cm²" in lines["cylinder.a1"]
+    assert "250" in lines["cylinder.stroke"] and "mm" in lines["cylinder.stroke"]
+    code, stdout, _ = cli(["presets", "moog76-102"], capsys)
+    assert code == 0 and "SI value" in stdout and "source" in stdout
+    lines = {ln.split()[1]: ln for ln in stdout.splitlines() if ln.startswith("│")
+             and len(ln.split()) > 1}
+    assert "70" in lines["supply.ps"] and "bar" in lines["supply.ps"]
+    assert "7e+06 Pa" in lines["supply.ps"]
+
+
 def test_check_json_with_overrides(capsys) -> None:
     code, stdout, _ = cli(["check", EXAMPLES / "square.toml", "--format", "json", "--set",
                            'supply.ps="100 bar"', "--set", "drive.cylinder.a1=10 cm^2",

@@ -446,3 +446,8 @@ def test_drive_replace_accepts_a_quantity_string() -> None:
     assert d.replace(supply={"ps": "100 bar"}).supply.ps == 1e7
     with pytest.raises(ParameterError, match="got mass"):
         d.replace(**{"supply.ps": "210 kg"})
+
+
+def test_generalized_is_an_alias() -> None:
+    s = scen(STEP + SIM + 'model = "generalized"\n')
+    assert s.settings["model"] == "generalised"

@@ -294,6 +294,17 @@ def check(
     if fmt is ListFormat.csv:
         _csv_out(("field", "value", "unit", "changed"), rows + settings)
         return
+    from hydrodrive.cli._display import engineering
+
+    def eng(path: str, value: Any, unit: str, mark: str) -> tuple[str, ...]:
+        shown, shown_unit = engineering(value, unit)
+        si = _fmt_value(value) + ("" if unit in ("", "-") or value is None else f" {unit}")
+        return (path, shown, shown_unit, si, mark)
+
+    rows = [eng(path, d["value"], d["unit"], "set" if d["changed"] else "")
+            for path, d in resolved["drive"].items()]
+    settings = [eng(f"simulation.{k}", v["value"], v["unit"], "")
+                for k, v in resolved["simulation"].items()]
     from rich.console import Console
     from rich.table import Table
 
@@ -301,23 +312,23 @@ def check(
     console.print(f"[bold]{scenario}[/bold]: valid (preset {resolved['preset']}"
                   + (f", overrides: {' '.join(resolved['overrides'])}" if sc.overrides else "")
                   + ")")
-    table = Table("field", "value", "unit", "", title="drive", title_justify="left")
+    table = Table("field", "value", "unit", "SI value", "changed", title="drive",
+                  title_justify="left")
     for r in rows:
         table.add_row(*r)
     console.print(table)
     console.print("[bold]command[/bold]: " + _fmt_command(resolved["command"]))
-    sim = Table("setting", "value", "unit", title="simulation", title_justify="left")
+    sim = Table("setting", "value", "unit", "SI value", title="simulation",
+                title_justify="left")
     for r in settings:
-        sim.add_row(*r[:3])
+        sim.add_row(*r[:4])
     console.print(sim)
 
 
 def _fmt_value(value: Any) -> str:
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if isinstance(value, list):
-        return "[" + ", ".join(_fmt_value(v) for v in value) + "]"
-    return "none" if value is None else str(value)
+    from hydrodrive.cli._display import fmt_value
+
+    return fmt_value(value)
 
 
 def _fmt_command(d: dict[str, Any]) -> str:
@@ -398,7 +409,13 @@ def presets(
         from rich.console import Console
         from rich.table import Table
 
-        table = Table(*header, title=f"preset {name}", title_justify="left")
-        for r in rows:
-            table.add_row(*r)
+        from hydrodrive.cli._display import engineering
+
+        prov = P.provenance(name)
+        table = Table("field", "value", "unit", "SI value", "source", "description",
+                      title=f"preset {name}", title_justify="left")
+        for f, value, unit, source, description in rows:
+            shown, shown_unit = engineering(prov[f][0], unit)
+            si = value + ("" if unit in ("", "-") or prov[f][0] is None else f" {unit}")
+            table.add_row(f, shown, shown_unit, si, source, description)
         Console().print(table)

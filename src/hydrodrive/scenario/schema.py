@@ -172,15 +172,22 @@ def QArray(unit: str, **kw: Any) -> Any:  # noqa: N802
     return Annotated[Any, BeforeValidator(_QuantityArray(unit, **kw))]
 
 
+#: other spellings accepted for a choice -> the name used everywhere else
+ALIASES = {"generalized": "generalised"}
+
+
 class _Choice:
-    """Before-validator: one of a fixed set of strings, with a did-you-mean."""
+    """Before-validator: one of a fixed set of strings (or an alias of one, see
+    :data:`ALIASES`), with a did-you-mean."""
 
     def __init__(self, what: str, options: tuple[str, ...]) -> None:
         self.what, self.options = what, options
 
     def __call__(self, value: Any) -> str:
-        if isinstance(value, str) and value in self.options:
-            return value
+        if isinstance(value, str):
+            value = ALIASES.get(value, value) if ALIASES.get(value) in self.options else value
+            if value in self.options:
+                return value
         raise _fail(unknown(self.what, value, self.options))
 
 

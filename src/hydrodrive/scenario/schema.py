@@ -258,7 +258,9 @@ class Strict(BaseModel):
             allowed = list(cls.model_fields)
             extra = [str(k) for k in data if k not in cls.model_fields]
             if extra:
-                lines = [(k, unknown(cls._what, k, allowed)) for k in extra]
+                # a "did you mean" for the first ones only: messages list 25 problems
+                lines = [(k, unknown(cls._what, k, allowed)) for k in extra[:25]]
+                lines += [(k, f"unknown {cls._what}") for k in extra[25:]]
                 # the known keys are checked too, so that one misspelt key does not hide
                 # the other problems of its table (a missing key, a wrong dimension)
                 try:

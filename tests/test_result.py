@@ -241,7 +241,7 @@ def test_failing_writer_leaves_existing_file_untouched(tmp_path, monkeypatch, na
     elif name.endswith(".parquet"):
         monkeypatch.setattr(Result, "_write_parquet", broken)
     else:
-        monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+        monkeypatch.setattr(Result, "_write_netcdf", broken)
     with pytest.raises(RuntimeError, match="disk on fire"):
         r.save(path)
     assert path.read_bytes() == good

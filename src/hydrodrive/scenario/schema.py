@@ -123,7 +123,9 @@ def bare_number_problem(value: Any, unit: str) -> str | None:
             return None
         text = value.strip()
     elif isinstance(value, int | float):
-        number, text = float(value), repr(value)
+        number, text = (1.0 if abs(value) > 1e300 else float(value)), repr(value)
+        if len(text) > 40:
+            return None  # too large for float64: refused as not finite
     else:
         return None
     if number == 0.0:
@@ -217,7 +219,8 @@ class _Integer:
         if isinstance(x, bool) or not isinstance(x, int):
             raise _fail(expected)
         if not self.gt < x <= self.le:
-            raise _fail(f"{expected}; got {x:.6g}")
+            got = f"{x:.6g}" if abs(x) < 10**300 else f"a {len(str(abs(x)))}-digit integer"
+            raise _fail(f"{expected}; got {got}")
         return x
 
 

@@ -221,7 +221,11 @@ def _convert(text: object, unit: str) -> float:
         kind = kinds.get(type(text), type(text).__name__)
         raise _Bad(f"expected {expected}, got {kind}")
     if not isinstance(text, str):
-        x = float(text)
+        try:
+            x = float(text)
+        except OverflowError:  # an integer beyond float64
+            raise _Bad(f"expected {expected}: must be finite (got a {len(str(text))}-digit "
+                       "integer)") from None
     else:
         s = text.strip()
         if not s:

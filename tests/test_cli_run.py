@@ -248,6 +248,29 @@ def test_progress_while_writing_outputs(tmp_path: Path, capsys, monkeypatch) -> 
     assert labels and not any(shown for _, shown in labels)  # --quiet: no bar
 
 
+def test_long_results_are_drawn_from_their_envelope() -> None:
+    """36 million samples would exhaust matplotlib; the figure keeps every peak."""
+    from hydrodrive.cli.run import _plot_view
+    from hydrodrive.result import VARIABLES, Result, SolverStats
+
+    n = 1_000_003
+    rng = np.random.default_rng(1)
+    arrays = {name: rng.normal(size=n) for name in VARIABLES}
+    arrays["t"] = np.linspace(0.0, 100.0, n)
+    arrays["X"][: n // 2] = np.nan  # a partly NaN series
+    arrays["p1"][777_777] = 1e9  # a one-sample spike
+    stats = SolverStats("rk45", 1, 1, 0, 0, 0.1, 1e-6, 1e-6, True, "ok")
+    res = Result(**arrays, stats=stats, model="generalised", drive=presets.get("moog76-102"))
+    view = _plot_view(res, max_points=10_000)
+    assert len(view) <= 10_010 and np.all(np.diff(view.t) >= 0)
+    assert view.t[0] == 0.0 and view.t[-1] == 100.0
+    for name in VARIABLES:
+        a, b = getattr(res, name), getattr(view, name)
+        assert np.nanmax(b) == np.nanmax(a) and np.nanmin(b) == np.nanmin(a), name
+    assert np.isnan(view.X[:100]).all() and np.isfinite(view.X[-100:]).all()
+    assert _plot_view(view, max_points=50_000) is view  # short results are drawn as they are
+
+
 # ---------------------------------------------------------------------------------- check
 def test_check_table(capsys) -> None:
     code, stdout, _ = cli(["check", EXAMPLES / "underlap_sine.toml"], capsys)

@@ -137,7 +137,7 @@ def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path,
     stage(f"writing {series}")
     result.save(tmp / series, format=fmt)
     stage("drawing figure.png")
-    fig = result.plot(tmp / "figure.png")
+    fig = _plot_view(result).plot(tmp / "figure.png")
     stage("writing figure.svg")
     with atomic_path(tmp / "figure.svg") as p:
         fig.savefig(p, format="svg")
@@ -145,6 +145,43 @@ def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path,
     stage("writing summary.json")
     atomic_write_text(tmp / "summary.json", _summary_json(result, sc, files, out))
     return files
+
+
+#: most samples drawn in figure.png/.svg; longer results are drawn as their envelope
+PLOT_POINTS = 200_000
+
+
+def _plot_view(result: Any, max_points: int = PLOT_POINTS) -> Any:
+    """`result` reduced to at most about `max_points` samples for drawing: each bucket of k
+    consecutive samples becomes two, the minimum and the maximum of every series in the
+    order they occur (at the bucket's first and last time), so that no peak is lost.
+    A 3,600-s run at 0.1 ms (36 million samples) is drawn from 200,000 points instead of
+    exhausting memory in matplotlib; the files keep every sample."""
+    import dataclasses
+
+    import numpy as np
+
+    n = len(result)
+    k = -(-2 * n // max_points)  # ceil
+    if k <= 2:
+        return result
+    nb = n // k
+    m = nb * k
+    t = result.t
+    t_out = np.concatenate([np.stack([t[:m:k], t[k - 1:m:k]], axis=1).ravel(), t[m:]])
+    changes = {"t": t_out}
+    for f in dataclasses.fields(result):
+        a = getattr(result, f.name)
+        if f.name == "t" or not (isinstance(a, np.ndarray) and a.shape == (n,)):
+            continue
+        b = a[:m].reshape(nb, k)
+        lo = np.argmin(np.where(np.isnan(b), np.inf, b), axis=1)
+        hi = np.argmax(np.where(np.isnan(b), -np.inf, b), axis=1)
+        rows = np.arange(nb)
+        first, last = np.minimum(lo, hi), np.maximum(lo, hi)
+        pair = np.stack([b[rows, first], b[rows, last]], axis=1).ravel()
+        changes[f.name] = np.concatenate([pair, a[m:]])
+    return dataclasses.replace(result, **changes)
 
 
 def _summary_json(result: Any, sc: Any, files: list[str], out: Path) -> str:

@@ -126,9 +126,11 @@ def test_format_csv(tmp_path: Path, capsys) -> None:
                         *SHORT], capsys)
     assert code == 0, err
     df = pd.read_csv(out / "timeseries.csv")
-    assert "t[s]" in df.columns and "p1[Pa]" in df.columns
+    parquet_names = ["t", "u", "xs", "av1", "av2", "X", "x", "v", "p1", "p2", "ple", "q1",
+                     "q2"]
+    assert list(df.columns) == parquet_names  # one set of names across formats
     summary = json.loads((out / "summary.json").read_text())
-    assert df["x[m]"].iloc[-1] == pytest.approx(summary["final"]["x"], rel=1e-12)
+    assert df["x"].iloc[-1] == pytest.approx(summary["final"]["x"], rel=1e-12)
     assert "timeseries.csv" in summary["files"]
 
 
@@ -139,7 +141,7 @@ def test_format_netcdf(tmp_path: Path, capsys) -> None:
                         "netcdf", *SHORT], capsys)
     assert code == 0, err
     with xr.open_dataset(out / "timeseries.nc", engine="h5netcdf") as ds:
-        assert ds["p1"].attrs["units"] == "Pa"
+        assert ds["p1"].attrs["units"] == "Pa" and ds["t"].attrs["units"] == "s"
         x_end = float(ds["x"].values[-1])
     summary = json.loads((out / "summary.json").read_text())
     assert x_end == pytest.approx(summary["final"]["x"], rel=1e-12)

@@ -174,16 +174,14 @@ def test_parquet_round_trip_with_units(tmp_path, model):
     assert _leftovers(tmp_path) == []
 
 
-def test_csv_round_trip_units_in_column_names(tmp_path):
+def test_csv_round_trip_same_names_as_parquet(tmp_path):
     r = analytic("fundamental")
     path = r.save(tmp_path / "run.csv")
     df = pd.read_csv(path)
-    expected = [f"{n}[{u}]" for n, (u, _) in VARIABLES.items()]
-    assert list(df.columns) == expected
-    assert "p1[Pa]" in df.columns and "q2[m^3/s]" in df.columns and "X[-]" in df.columns
-    for name, (unit, _) in VARIABLES.items():
-        np.testing.assert_array_equal(df[f"{name}[{unit}]"].to_numpy(), getattr(r, name))
-    assert df["X[-]"].isna().all()  # the fundamental model has no X factor
+    assert list(df.columns) == list(VARIABLES)  # t, u, xs, ... as in Parquet and NetCDF
+    for name in VARIABLES:
+        np.testing.assert_array_equal(df[name].to_numpy(), getattr(r, name))
+    assert df["X"].isna().all()  # the fundamental model has no X factor
     assert _leftovers(tmp_path) == []
 
 
@@ -192,11 +190,12 @@ def test_netcdf_round_trip(tmp_path):
     path = r.save(tmp_path / "run.nc")
     with xr.open_dataset(path, engine="h5netcdf") as ds:
         ds.load()
-    np.testing.assert_array_equal(ds["time"].to_numpy(), r.t)
+    np.testing.assert_array_equal(ds["t"].to_numpy(), r.t)  # the name of every format
     for name in SERIES:
         np.testing.assert_array_equal(ds[name].to_numpy(), getattr(r, name))
         assert ds[name].attrs["units"] == VARIABLES[name][0]
-    assert ds["time"].attrs["units"] == "s"
+        assert ds[name].dims == ("t",)
+    assert ds["t"].attrs["units"] == "s"
     assert ds.attrs["model"] == "generalised"
     assert Drive.from_dict(json.loads(ds.attrs["parameters"])) == r.drive
     assert json.loads(ds.attrs["solver_stats"])["n_restarts"] == 2

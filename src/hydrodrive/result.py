@@ -315,17 +315,20 @@ class Result:
 
         Notes
         -----
-        Units travel with the data in every format:
+        Every format has the same column names, ``t`` (time) then the series ``u, xs, av1,
+        av2, X, x, v, p1, p2, ple, q1, q2``, all in SI (:data:`VARIABLES` lists the units):
 
-        - Parquet: column ``t`` then the series, SI; each Arrow field has metadata ``unit`` and
-          ``long_name``; the schema metadata key ``hydrodrive`` holds JSON with ``units``,
-          ``long_names`` and the attributes of :meth:`to_xarray` (model, version, solver
-          statistics, parameters, meta).
-        - CSV: CSV has no standard place for units, so they are part of the column names:
-          ``t[s], u[V], xs[m], ..., p1[Pa], q1[m^3/s]`` (``X[-]`` is dimensionless). Values
-          are written as the shortest repr that round-trips float64 (``pandas.read_csv``
-          reads them back exactly); NaN is an empty field.
-        - NetCDF: the Dataset of :meth:`to_xarray` (units in the variable attributes).
+        - Parquet: each Arrow field has metadata ``unit`` and ``long_name``; the schema
+          metadata key ``hydrodrive`` holds JSON with ``units``, ``long_names`` and the
+          attributes of :meth:`to_xarray` (model, version, solver statistics, parameters,
+          meta).
+        - CSV: a header row of the names; CSV has no standard place for units, so they are
+          those of :data:`VARIABLES` (SI), as in the other formats. Values are written as the
+          shortest repr that round-trips float64 (``pandas.read_csv`` reads them back
+          exactly); NaN is an empty field. A CSV written here is a valid command table for
+          :func:`hydrodrive.commands.table_from_csv` (time column ``t``).
+        - NetCDF: the Dataset of :meth:`to_xarray` with its dimension named ``t`` (units in
+          the variable attributes).
         """
         dest = Path(path)
         if format is None:
@@ -356,7 +359,8 @@ class Result:
         only disk write is a plain ``write`` that raises ``OSError`` cleanly. Costs one
         in-memory copy of the file (about 8 bytes per value).
         """
-        data = self.to_xarray().to_netcdf(engine="h5netcdf")
+        ds = self.to_xarray().rename({"time": "t"})  # the column names of every file format
+        data = ds.to_netcdf(engine="h5netcdf")
         with open(tmp, "wb") as fh:
             fh.write(data)
 
@@ -378,9 +382,7 @@ class Result:
         pq.write_table(table, tmp)
 
     def _write_csv(self, tmp: Path) -> None:
-        df = self.to_pandas().reset_index()
-        df.columns = [f"{name}[{VARIABLES[name][0]}]" for name in df.columns]
-        df.to_csv(tmp, index=False, lineterminator="\n")
+        self.to_pandas().reset_index().to_csv(tmp, index=False, lineterminator="\n")
 
     # ------------------------------------------------------------------- plot
     def plot(self, path=None, *, show_x: bool = True):

@@ -228,7 +228,7 @@ CASES = [
     Case("huge-integer-set", args=["--set", "supply.ps=" + "9" * 5000],
          expect=("--set", "longer than 4096 characters")),
     Case("nul-in-table-name", toml=add('[drive."sup\\u0000ply"]\nps = "70 bar"'),
-         expect=("drive.sup", "unknown drive key")),
+         expect=("drive.sup\\x00ply", "unknown drive key")),
     Case("nul-in-csv-path", toml=TABLE.replace('"cmd.csv"', '"cmd\\u0000.csv"'),
          expect=("command.csv", "NUL byte")),
     Case("csv-dev-zero", toml=TABLE.replace('"cmd.csv"', '"/dev/zero"'),

@@ -71,6 +71,10 @@ _MISSING = object()
 
 
 def _line(path: str, value: Any, allowed: str) -> str:
+    if any(ord(ch) < 32 for ch in path):  # a NUL or newline in a key: shown escaped
+        path = path.encode("unicode_escape").decode("ascii")
+    if len(path) > 200:
+        path = path[:180] + "..."
     if value is _MISSING:
         return f"{path}: {allowed}"
     return f"{path} = {_show_value(value)}: {allowed}"

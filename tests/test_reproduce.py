@@ -29,8 +29,8 @@ from hydrodrive.reproduce.report import FIGURES, REPORT_ID, build_report
 from hydrodrive.simulation import simulate
 
 PNG = b"\x89PNG\r\n\x1a\n"
-FILES = {"report.html", "report.md", "report.json", ".hydrodrive-output",
-         *(f for _, f, _ in FIGURES)}
+FILES = {"report.html", "report.md", "report.json", *(f for _, f, _ in FIGURES)}
+ON_DISK = FILES | {".hydrodrive-output"}  # the marker of hydrodrive's own output folders
 PAPER_FIGS = {"Fig 10", "Fig 11", "Fig 14", "Fig 15", "Fig 16", "Fig 17", "Fig 18"}
 
 
@@ -64,7 +64,7 @@ def report(tmp_path_factory) -> dict:
 @pytest.mark.slow
 def test_files_and_no_leftovers(report) -> None:
     out = report["out"]
-    assert set(os.listdir(out)) == FILES
+    assert set(os.listdir(out)) == ON_DISK
     assert [p for p in os.listdir(report["base"]) if p.startswith(".")] == []
     for _, fname, _ in FIGURES:
         assert (out / fname).read_bytes()[:8] == PNG
@@ -273,7 +273,7 @@ def test_force_replaces_a_previous_report(report, tmp_path) -> None:
     proc = run_cli("-o", str(out), "--force", "--repeats", "1", "--quiet")
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout == "" and proc.stderr == ""
-    assert set(os.listdir(out)) == FILES
+    assert set(os.listdir(out)) == ON_DISK
     assert json.loads((out / "report.json").read_text())["created"] != before
     assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []
 

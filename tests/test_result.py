@@ -178,8 +178,9 @@ def test_csv_round_trip_same_names_as_parquet(tmp_path):
     r = analytic("fundamental")
     path = r.save(tmp_path / "run.csv")
     df = pd.read_csv(path)
-    assert list(df.columns) == list(VARIABLES)  # t, u, xs, ... as in Parquet and NetCDF
-    for name in VARIABLES:
+    names = ["t", *r.to_pandas().columns]  # t, u, xs, ... as in Parquet and NetCDF
+    assert list(df.columns) == names
+    for name in names:
         np.testing.assert_array_equal(df[name].to_numpy(), getattr(r, name))
     assert df["X"].isna().all()  # the fundamental model has no X factor
     assert _leftovers(tmp_path) == []

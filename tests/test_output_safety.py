@@ -287,3 +287,28 @@ def test_full_disk_fails_cleanly(fmt: str, full_disk: Path, tmp_path: Path) -> N
     assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr
     assert snapshot(out) == before
     assert hidden(full_disk) == []
+
+
+def test_sub_folders_listed_by_the_marker_are_replaced(tmp_path: Path) -> None:
+    """A sweep writes sub-folders: --force replaces them when every file in them is listed,
+    and refuses (naming the file) when one is not."""
+    out = tmp_path / "sweep"
+    files = ["index.json", "runs/0001/summary.json", "runs/0002/summary.json"]
+    for _ in range(2):  # the second commit replaces the first
+        with _io.claim_output_dir(out, True, "sweep") as claim:
+            for f in files:
+                (claim.tmp / f).parent.mkdir(parents=True, exist_ok=True)
+                _io.atomic_write_text(claim.tmp / f, "x")
+            claim.commit(files)
+    assert sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()) == sorted(
+        [".hydrodrive-output", *files])
+    assert _io.foreign_entries(out) == []
+    (out / "runs" / "0002" / "notes.txt").write_text("mine")
+    (out / "runs" / "extra").mkdir()
+    assert _io.foreign_entries(out) == ["runs/0002/notes.txt", "runs/extra/"]
+    from hydrodrive.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="runs/0002/notes.txt"):
+        _io.claim_output_dir(out, True, "sweep")
+    assert (out / "runs" / "0002" / "notes.txt").read_text() == "mine"
+    assert hidden(tmp_path) == []

@@ -312,20 +312,52 @@ def _own_names(out: Path) -> set[str] | None:
 
 
 def foreign_entries(out: str | os.PathLike[str]) -> list[str]:
-    """Entries of folder `out` that hydrodrive did not write (folders end in ``/``).
+    """Entries under folder `out` that hydrodrive did not write (relative paths; folders end
+    in ``/``), in sorted order.
 
     An entry is hydrodrive's own when the folder's ``.hydrodrive-output`` marker (or, for
     outputs of earlier versions, the ``files`` list of their ``summary.json`` or
-    ``report.json``) names it and it is a file or a symbolic link, never a folder.
+    ``report.json``) names it: a file or symbolic link by its relative path
+    (``"runs/0001.parquet"``), a sub-folder by its path with a trailing ``/`` or by holding
+    only own entries. A symbolic link is never followed.
     """
     out = Path(out)
     own = _own_names(out) or set()
-    foreign = []
-    for entry in sorted(os.scandir(out), key=lambda e: e.name):
-        is_dir = entry.is_dir(follow_symlinks=False)
-        if entry.name not in own or is_dir:
-            foreign.append(entry.name + ("/" if is_dir else ""))
+    foreign: list[str] = []
+
+    def walk(folder: Path, prefix: str) -> bool:  # True when everything under it is own
+        clean = True
+        for entry in sorted(os.scandir(folder), key=lambda e: e.name):
+            rel = prefix + entry.name
+            if entry.is_dir(follow_symlinks=False):
+                inside = walk(Path(entry.path), rel + "/") if rel + "/" in own or any(
+                    n.startswith(rel + "/") for n in own) else None
+                if inside is None:
+                    foreign.append(rel + "/")
+                clean = clean and bool(inside)
+            elif rel not in own:
+                foreign.append(rel)
+                clean = False
+        return clean
+
+    walk(out, "")
     return foreign
+
+
+def _delete_own(folder: Path, own: set[str]) -> None:
+    """Delete from `folder` the files and (then empty) sub-folders `own` lists."""
+    for rel in sorted(own, key=lambda n: -n.count("/")):
+        path = folder / rel.rstrip("/")
+        if rel.endswith("/") or (path.is_dir() and not path.is_symlink()):
+            continue
+        with contextlib.suppress(OSError):
+            os.unlink(path)
+    dirs = {str(parent) for r in own for parent in Path(r.rstrip("/")).parents}
+    dirs |= {r.rstrip("/") for r in own if r.endswith("/")}
+    dirs.discard(".")
+    for rel in sorted(dirs, key=lambda n: -n.count("/")):
+        with contextlib.suppress(OSError):
+            os.rmdir(folder / rel)  # only when empty: anything else stays
 
 
 def _names(items: list[str], limit: int = 6) -> str:
@@ -535,13 +567,10 @@ class OutputClaim:
                 os.unlink(dest / _TMP_MARKER)
             os.close(fd)
             raise
+        _delete_own(old, own)
         for entry in sorted(os.listdir(old)):
-            path = old / entry
-            if entry in own and (path.is_symlink() or not path.is_dir()):
-                with contextlib.suppress(OSError):
-                    os.unlink(path)
-            elif not (dest / entry).exists():
-                os.rename(path, dest / entry)  # someone put it there just now: keep it
+            if not (dest / entry).exists():
+                os.rename(old / entry, dest / entry)  # someone put it there just now: keep it
         os.close(fd)
         with contextlib.suppress(OSError):
             os.rmdir(old)

@@ -2,9 +2,10 @@
 
 Each case ends with exit code 2, a message on stderr naming what is wrong and what is
 allowed, no traceback, and a pre-existing output folder left byte-identical (every case runs
-``hydrodrive run ... -o OUT --force`` against an OUT holding a good file, unless it tests
-the output folder itself). Most cases call :func:`hydrodrive.cli.main` in-process (fast);
-a handful go through ``python -m hydrodrive`` in a subprocess.
+``hydrodrive run ... -o OUT --force`` against an OUT holding an earlier result, a folder that
+``--force`` may replace, unless it tests the output folder itself). Most cases call
+:func:`hydrodrive.cli.main` in-process (fast); a handful go through ``python -m hydrodrive``
+in a subprocess.
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ output_dt = "1 ms"
 """
 
 GOOD = b"a good result from an earlier run\n"
+#: the marker of an earlier run's folder: --force may replace the files it lists
+MARKER = b'{"written_by": "hydrodrive", "kind": "run", "files": ["keep.txt"]}\n'
 
 
 def edit(old: str, new: str) -> str:
@@ -99,8 +102,8 @@ CASES = [
     Case("supply-below-tank", toml=add('[drive.supply]\nps = "5 bar"\npt = "10 bar"'),
          expect=("drive.supply.ps", "must be > supply.pt")),
     Case("t_end-zero", toml=edit('t_end = "0.05 s"', 't_end = "0 s"'),
-         expect=("simulation.t_end", "must be > 0 s")),
-    Case("unknown-model", toml=edit("[simulation]", '[simulation]\nmodel = "generalized"'),
+         expect=("simulation.t_end", "must be >= 1e-06 s")),
+    Case("unknown-model", toml=edit("[simulation]", '[simulation]\nmodel = "generalsed"'),
          expect=("simulation.model", "did you mean 'generalised'?", "fundamental")),
     Case("unknown-x-factor", args=["--x-factor", "quartik"],
          expect=("simulation.x_factor", "did you mean 'quartic'?", "numerical", "(from --set)")),
@@ -112,8 +115,8 @@ CASES = [
          expect=("command.type", "missing", "sawtooth")),
     Case("frequency-zero", toml=edit('frequency = "0.5 Hz"', 'frequency = "0 Hz"'),
          expect=("command.frequency", "must be > 0 Hz")),
-    Case("frequency-negative", toml=edit('frequency = "0.5 Hz"', "frequency = -2"),
-         expect=("command.frequency = -2", "must be > 0 Hz")),
+    Case("frequency-negative", toml=edit('frequency = "0.5 Hz"', 'frequency = "-2 Hz"'),
+         expect=('command.frequency = "-2 Hz"', "must be > 0 Hz")),
     Case("csv-nan", toml=TABLE, files={"cmd.csv": "t,u\n0,0\n0.01,nan\n0.02,1\n"},
          expect=("command.csv", "finite", "line 3")),
     Case("csv-unsorted", toml=TABLE, files={"cmd.csv": "t,u\n0,0\n0.02,1\n0.01,1\n"},
@@ -126,11 +129,12 @@ CASES = [
                                                  'csv = "cmd.csv"\ntime_unit = "mm"'),
          files={"cmd.csv": "t,u\n0,0\n0.02,1\n"},
          expect=("command.time_unit", "expected a time", "got length")),
-    Case("table-csv-and-inline", toml=TABLE.replace('csv = "cmd.csv"',
-                                                    'csv = "cmd.csv"\nt = [0, 1]\nvalues = [0, 1]'),
+    Case("table-csv-and-inline",
+         toml=TABLE.replace('csv = "cmd.csv"',
+                            'csv = "cmd.csv"\nt = [0, "1 s"]\nvalues = [0, "1 V"]'),
          expect=("command.csv", "not both")),
     Case("table-length-mismatch", toml=TABLE.replace('csv = "cmd.csv"',
-                                                     't = [0, 1, 2]\nvalues = [0, 1]'),
+                                                     't = [0, "1 s", "2 s"]\nvalues = [0, "1 V"]'),
          expect=("command.values", "must match")),
     Case("set-no-equals", args=["--set", "supply.ps"],
          expect=("--set", "expected path=value", 'supply.ps="100 bar"')),
@@ -150,7 +154,7 @@ CASES = [
     Case("boolean-for-number", toml=add("[drive.load]\nmass = true"),
          expect=("drive.load.mass = true", "expected a mass", "got a boolean")),
     Case("rtol-zero", toml=edit('output_dt = "1 ms"', "rtol = 0"),
-         expect=("simulation.rtol = 0", "must be > 0")),
+         expect=("simulation.rtol = 0", "must be >= 1e-13")),
     Case("rtol-too-large", toml=edit('output_dt = "1 ms"', "rtol = 0.5"),
          expect=("simulation.rtol = 0.5", "must be <= 0.1")),
     Case("output_dt-longer-than-t_end", toml=edit('output_dt = "1 ms"', 'output_dt = "1 s"'),
@@ -174,6 +178,97 @@ CASES = [
     Case("bad-format", args=["--format", "xls"], expect=("xls", "parquet", "netcdf")),
     Case("check-bad-input", cmd="check", toml=add('[drive.supply]\nps = "70 kg"'),
          expect=("drive.supply.ps", "got mass")),
+    # issue 7 item 8: a quantity is one number and a unit (each of these was misread)
+    *[Case(f"malformed-quantity-{i}", args=["--set", f"supply.ps={text}"],
+           expect=("drive.supply.ps", text, "one number and a unit", "(from --set)"))
+      for i, text in enumerate(["70 bar 2", "70 bar + 30 bar", "70 bar!", "70 bar # typo",
+                                "1 🔥 bar"])],
+    Case("malformed-volume", toml=add('[drive.cylinder]\nv01 = "50 cm^3 0"'),
+         expect=('drive.cylinder.v01 = "50 cm^3 0"', "unexpected '0'")),
+    Case("inf-in-unit", toml=add('[drive.load]\nviscous = "1 N*s/inf"'),
+         expect=("drive.load.viscous", "'inf' is not a unit")),
+    Case("check-malformed-quantity", cmd="check", args=["--set", "supply.ps=70 bar 2"],
+         expect=("drive.supply.ps", "unexpected '2'")),
+    # issue 7 item 10: check runs the same validation as run, output size included
+    *[Case(f"{cmd}-{name}", cmd=cmd, args=["--set", setting], expect=expect)
+      for cmd in ("check", "run")
+      for name, setting, expect in [
+          ("x0-outside-stroke", "simulation.x0=1 km",
+           ("simulation.x0", "within the stroke", "250 mm")),
+          ("max_steps-1e300", "simulation.max_steps=1e300",
+           ("simulation.max_steps", "expected an integer")),
+          ("max_steps-inf", 'simulation.max_steps="inf"', ("simulation.max_steps", '"inf"')),
+          ("output_dt-denormal", "simulation.output_dt=5e-324 s",
+           ("simulation.output_dt", "samples", "at most 50,000,000")),
+          ("output_dt-1e-300", "simulation.output_dt=1e-300 s",
+           ("simulation.output_dt", "bytes")),
+          ("t_end-denormal", "simulation.t_end=5e-324 s", ("simulation.t_end", ">= 1e-06 s")),
+          ("t_end-1e9", "simulation.t_end=1e9 s",
+           ("simulation.output_dt", "1,000,000,000,001 samples", "TiB")),
+          ("frequency-1GHz", "command.frequency=1 GHz",
+           ("command.frequency", "solver steps", "max_steps = 2,000,000")),
+          ("frequency-1e300", "command.frequency=1e300 Hz", ("command.frequency", "1e+299")),
+          ("rtol-1e-300", "simulation.rtol=1e-300", ("simulation.rtol", ">= 1e-13")),
+          ("atol-1e300", "simulation.atol=1e300", ("simulation.atol", "<= 0.1")),
+      ]],
+    # issue 7 item 11: no traceback ever, whatever the size or nesting of the input
+    Case("deep-arrays", toml=add("[drive.supply]\nps = " + "[" * 1000 + "]" * 1000),
+         expect=("scenario", "nested deeper than 32 levels")),
+    Case("deep-inline-tables", toml=add("[drive.supply]\nps = " + "{a = " * 1000 + "1"
+                                        + "}" * 1000),
+         expect=("scenario", "nested deeper than 32 levels")),
+    Case("deep-dotted-keys", toml=add("[drive.supply]\n" + ".".join(["a"] * 1000) + " = 1"),
+         expect=("scenario", "nested deeper than 32 levels")),
+    Case("deep-set-path", args=["--set", ".".join(["supply"] + ["a"] * 1000) + "=1"],
+         expect=("--set", "deeper than 32 levels")),
+    Case("deep-set-value", args=["--set", "supply.ps=" + "[" * 1000 + "]" * 1000],
+         expect=("--set", "nested deeper than 32 levels")),
+    Case("huge-integer", toml=add("[drive.supply]\nps = " + "9" * 5000),
+         expect=("scenario", "more than 4300 digits")),
+    Case("huge-integer-set", args=["--set", "supply.ps=" + "9" * 5000],
+         expect=("--set", "longer than 4096 characters")),
+    Case("nul-in-table-name", toml=add('[drive."sup\\u0000ply"]\nps = "70 bar"'),
+         expect=("drive.sup\\x00ply", "unknown drive key")),
+    Case("nul-in-csv-path", toml=TABLE.replace('"cmd.csv"', '"cmd\\u0000.csv"'),
+         expect=("command.csv", "NUL byte")),
+    Case("csv-dev-zero", toml=TABLE.replace('"cmd.csv"', '"/dev/zero"'),
+         expect=("command.csv", "not a regular file")),
+    Case("scenario-too-large", toml=BASE + "#" * (1 << 20) + "\n",
+         expect=("scenario", "more than the limit of 1,048,576 bytes")),
+    Case("long-string", toml=add('[drive.supply]\nps = "1 ' + "b" * 16000 + '"'),
+         expect=("scenario", "a string longer than 4096 characters")),
+    Case("sum-of-many-terms", toml=BASE.replace(
+        'type = "square"\namplitude = "5 V"\nfrequency = "0.5 Hz"\n',
+        'type = "sum"\n' + '[[command.terms]]\ntype = "constant"\nlevel = "1 mV"\n' * 300),
+         expect=("command.terms", "at most 256 terms")),
+    Case("many-unknown-keys", toml=add("[drive.supply]\n" + "".join(
+        f"k{i} = 1\n" for i in range(2000))), expect=("2000 problems", "... and 1975 more")),
+    # issue 9 item 4: a bare number for a dimensional key is refused, naming the unit
+    Case("bare-number-set", args=["--set", "supply.ps=210"],
+         expect=("drive.supply.ps = 210", "a bare number needs a unit", '"70 bar"',
+                 '"210 Pa"', "(from --set)")),
+    Case("bare-number-string", toml=add('[drive.supply]\nps = "7e6"'),
+         expect=('drive.supply.ps = "7e6"', "a bare number needs a unit", '"7e6 Pa"')),
+    Case("bare-number-array", toml=add('[drive.ports]\nlaps = ["1 um", 2e-6, "3 um", "4 um"]'),
+         expect=("drive.ports.laps", "element [1] = 2e-06", "a bare number needs a unit")),
+    Case("bare-number-t_end", args=["--set", "simulation.t_end=2"],
+         expect=("simulation.t_end = 2", '"5 ms"', '"2 s"')),
+    Case("check-bare-number", cmd="check", args=["--set", "supply.ps=210"],
+         expect=("drive.supply.ps = 210", "a bare number needs a unit")),
+    # issue 7 item 12: messages say what is wrong, with the key path as written
+    Case("nested-sum", toml=BASE.replace(
+        'type = "square"\namplitude = "5 V"\nfrequency = "0.5 Hz"\n',
+        'type = "sum"\n[[command.terms]]\ntype = "sum"\n[[command.terms.terms]]\n'
+        'type = "constant"\nlevel = "1 V"\n'),
+         expect=('command.terms[0].type = "sum": a sum cannot hold another sum',)),
+    Case("no-value-segment", toml=add("[drive.load]\nforce = true"),
+         expect=("drive.load.force = true: expected a force", )),
+    Case("no-value-segment-reference",
+         toml='[command]\ntype = "position_control"\nkp = "500 V/m"\nreference = [1]\n'
+              '[simulation]\nt_end = "0.05 s"\n',
+         expect=("command.reference = [1]: expected a length", )),
+    Case("deep-unit-parentheses", args=["--set", "supply.ps=1 " + "(" * 330 + "bar" + ")" * 330],
+         expect=("drive.supply.ps", "longer than 100 characters")),
 ]
 
 
@@ -182,13 +277,19 @@ def _setup(tmp_path: Path, case: Case) -> tuple[Path, list[str]]:
         (tmp_path / case.scenario).write_text(case.toml, encoding="utf-8")
     for name, text in case.files.items():
         (tmp_path / name).write_text(text, encoding="utf-8")
-    out = tmp_path / "OUT"
-    out.mkdir()
-    (out / "keep.txt").write_bytes(GOOD)
+    out = _earlier_result(tmp_path)
     scen = str(tmp_path / case.scenario)
     if case.cmd == "check":
         return out, ["check", scen, *case.args]
     return out, ["run", scen, "-o", str(out), "--force", "-q", *case.args]
+
+
+def _earlier_result(tmp_path: Path) -> Path:
+    out = tmp_path / "OUT"
+    out.mkdir()
+    (out / "keep.txt").write_bytes(GOOD)
+    (out / ".hydrodrive-output").write_bytes(MARKER)
+    return out
 
 
 def _run_main(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
@@ -200,9 +301,10 @@ def _run_main(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int,
 
 
 def _assert_untouched(out: Path) -> None:
-    assert sorted(os.listdir(out)) == ["keep.txt"]
+    assert sorted(os.listdir(out)) == [".hydrodrive-output", "keep.txt"]
     assert (out / "keep.txt").read_bytes() == GOOD
-    leftovers = [p for p in os.listdir(out.parent) if p.startswith(".OUT.")]
+    assert (out / ".hydrodrive-output").read_bytes() == MARKER
+    leftovers = [p for p in os.listdir(out.parent) if p.startswith(".")]
     assert leftovers == [], leftovers
 
 
@@ -225,9 +327,7 @@ def test_catalogue_is_large_enough() -> None:
 # ------------------------------------------------------------------ output folder cases
 def test_existing_output_without_force(tmp_path: Path, capsys) -> None:
     (tmp_path / "s.toml").write_text(BASE)
-    out = tmp_path / "OUT"
-    out.mkdir()
-    (out / "keep.txt").write_bytes(GOOD)
+    out = _earlier_result(tmp_path)
     code, _, err = _run_main(["run", str(tmp_path / "s.toml"), "-o", str(out), "-q"], capsys)
     assert code == 2
     assert "exists" in err and "--force" in err

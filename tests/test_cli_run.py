@@ -25,6 +25,17 @@ NAMES = ["square", "sawtooth", "underlap_sine", "velocity_90mms", "position_cont
 SHORT = ["--set", "simulation.t_end=0.2s"]
 
 
+MARKER = ".hydrodrive-output"
+
+
+def _earlier_output(out: Path) -> Path:
+    """A folder an earlier run wrote (its marker lists keep.txt): --force may replace it."""
+    out.mkdir()
+    (out / "keep.txt").write_text("good")
+    (out / MARKER).write_text('{"written_by": "hydrodrive", "files": ["keep.txt"]}')
+    return out
+
+
 def cli(args: list[str], capsys) -> tuple[int, str, str]:
     with pytest.raises(SystemExit) as info:
         main([str(a) for a in args])
@@ -43,8 +54,8 @@ def test_run_example(name: str, tmp_path: Path, capsys) -> None:
     code, stdout, err = cli(["run", EXAMPLES / f"{name}.toml", "-o", out, *SHORT], capsys)
     assert code == 0, err
     assert f"wrote {out}" in stdout
-    assert sorted(os.listdir(out)) == ["figure.png", "figure.svg", "summary.json",
-                                       "timeseries.parquet"]
+    assert sorted(os.listdir(out)) == [".hydrodrive-output", "figure.png", "figure.svg",
+                                       "summary.json", "timeseries.parquet"]
     assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []
 
     df = pd.read_parquet(out / "timeseries.parquet")
@@ -116,9 +127,11 @@ def test_format_csv(tmp_path: Path, capsys) -> None:
                         *SHORT], capsys)
     assert code == 0, err
     df = pd.read_csv(out / "timeseries.csv")
-    assert "t[s]" in df.columns and "p1[Pa]" in df.columns
+    parquet_names = ["t", "u", "xs", "av1", "av2", "X", "x", "v", "p1", "p2", "ple", "q1",
+                     "q2"]
+    assert list(df.columns) == parquet_names  # one set of names across formats
     summary = json.loads((out / "summary.json").read_text())
-    assert df["x[m]"].iloc[-1] == pytest.approx(summary["final"]["x"], rel=1e-12)
+    assert df["x"].iloc[-1] == pytest.approx(summary["final"]["x"], rel=1e-12)
     assert "timeseries.csv" in summary["files"]
 
 
@@ -129,7 +142,7 @@ def test_format_netcdf(tmp_path: Path, capsys) -> None:
                         "netcdf", *SHORT], capsys)
     assert code == 0, err
     with xr.open_dataset(out / "timeseries.nc", engine="h5netcdf") as ds:
-        assert ds["p1"].attrs["units"] == "Pa"
+        assert ds["p1"].attrs["units"] == "Pa" and ds["t"].attrs["units"] == "s"
         x_end = float(ds["x"].values[-1])
     summary = json.loads((out / "summary.json").read_text())
     assert x_end == pytest.approx(summary["final"]["x"], rel=1e-12)
@@ -163,9 +176,7 @@ def test_interrupt_leaves_output_alone(tmp_path: Path, capsys, monkeypatch) -> N
     """Ctrl-C during the run: exit 130, one line, the old output untouched, no temp folder."""
     from hydrodrive.scenario import Scenario
 
-    out = tmp_path / "o"
-    out.mkdir()
-    (out / "keep.txt").write_text("good")
+    out = _earlier_output(tmp_path / "o")
 
     def interrupted(self, progress=False):
         raise KeyboardInterrupt
@@ -174,7 +185,8 @@ def test_interrupt_leaves_output_alone(tmp_path: Path, capsys, monkeypatch) -> N
     code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", out, "--force", "-q"], capsys)
     assert code == 130
     assert "interrupted" in err and "Traceback" not in err
-    assert os.listdir(out) == ["keep.txt"] and (out / "keep.txt").read_text() == "good"
+    assert sorted(os.listdir(out)) == [MARKER, "keep.txt"]
+    assert (out / "keep.txt").read_text() == "good"
     assert sorted(os.listdir(tmp_path)) == ["o"]
 
 
@@ -182,9 +194,7 @@ def test_failure_while_writing_keeps_old_output(tmp_path: Path, capsys, monkeypa
     """A write that fails half-way (disk full) leaves the old folder as it was."""
     from hydrodrive.result import Result
 
-    out = tmp_path / "o"
-    out.mkdir()
-    (out / "keep.txt").write_text("good")
+    out = _earlier_output(tmp_path / "o")
 
     def full(self, path=None, **kw):
         raise OSError(28, "No space left on device")
@@ -194,7 +204,7 @@ def test_failure_while_writing_keeps_old_output(tmp_path: Path, capsys, monkeypa
                         *SHORT], capsys)
     assert code == 2
     assert "No space left on device" in err
-    assert os.listdir(out) == ["keep.txt"]
+    assert sorted(os.listdir(out)) == [MARKER, "keep.txt"]
     assert sorted(os.listdir(tmp_path)) == ["o"]
 
 
@@ -216,6 +226,54 @@ def test_progress_bar_for_slow_runs(tmp_path: Path, capsys, monkeypatch) -> None
     assert len(calls) > 5 and calls[-1] == pytest.approx(0.2)
 
 
+def test_progress_while_writing_outputs(tmp_path: Path, capsys, monkeypatch) -> None:
+    """Writing the outputs and drawing the figure are shown as stages of a bar too."""
+    from hydrodrive.cli import run as run_module
+
+    labels = []
+    monkeypatch.setattr(run_module._Stages, "min_samples", 0)
+    original = run_module._Stages.__call__
+
+    def spy(self, label):
+        labels.append((label, self.bar is not None))
+        original(self, label)
+
+    monkeypatch.setattr(run_module._Stages, "__call__", spy)
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "p", *SHORT], capsys)
+    assert code == 0, err
+    assert [lab for lab, _ in labels] == [
+        "writing timeseries.parquet", "drawing figure.png", "writing figure.svg",
+        "writing summary.json", "moving the files into place"]
+    assert all(shown for _, shown in labels)
+    labels.clear()
+    assert cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "q", "-q", *SHORT],
+               capsys)[0] == 0
+    assert labels and not any(shown for _, shown in labels)  # --quiet: no bar
+
+
+def test_long_results_are_drawn_from_their_envelope() -> None:
+    """36 million samples would exhaust matplotlib; the figure keeps every peak."""
+    from hydrodrive.cli.run import _plot_view
+    from hydrodrive.result import VARIABLES, Result, SolverStats
+
+    n = 1_000_003
+    rng = np.random.default_rng(1)
+    arrays = {name: rng.normal(size=n) for name in VARIABLES}
+    arrays["t"] = np.linspace(0.0, 100.0, n)
+    arrays["X"][: n // 2] = np.nan  # a partly NaN series
+    arrays["p1"][777_777] = 1e9  # a one-sample spike
+    stats = SolverStats("rk45", 1, 1, 0, 0, 0.1, 1e-6, 1e-6, True, "ok")
+    res = Result(**arrays, stats=stats, model="generalised", drive=presets.get("moog76-102"))
+    view = _plot_view(res, max_points=10_000)
+    assert len(view) <= 10_010 and np.all(np.diff(view.t) >= 0)
+    assert view.t[0] == 0.0 and view.t[-1] == 100.0
+    for name in VARIABLES:
+        a, b = getattr(res, name), getattr(view, name)
+        assert np.nanmax(b) == np.nanmax(a) and np.nanmin(b) == np.nanmin(a), name
+    assert np.isnan(view.X[:100]).all() and np.isfinite(view.X[-100:]).all()
+    assert _plot_view(view, max_points=50_000) is view  # short results are drawn as they are
+
+
 # ---------------------------------------------------------------------------------- check
 def test_check_table(capsys) -> None:
     code, stdout, _ = cli(["check", EXAMPLES / "underlap_sine.toml"], capsys)
@@ -223,6 +281,25 @@ def test_check_table(capsys) -> None:
     assert "valid" in stdout and "moog76-102" in stdout
     assert "ports.underlap" in stdout and "5.08e-05" in stdout
     assert "sine(" in stdout
+
+
+def test_check_and_presets_print_engineering_units(capsys, monkeypatch) -> None:
+    monkeypatch.setenv("COLUMNS", "200")
+    code, stdout, _ = cli(["check", EXAMPLES / "underlap_sine.toml"], capsys)
+    assert code == 0
+    for header in ("field", "value", "unit", "SI value", "changed"):
+        assert header in stdout
+    lines = {ln.split()[1]: ln for ln in stdout.splitlines() if ln.startswith("│")}
+    assert "70" in lines["supply.ps"] and "bar" in lines["supply.ps"]
+    assert "50.8" in lines["ports.underlap"] and "µm" in lines["ports.underlap"]
+    assert "11.43" in lines["cylinder.a1"] and "cm²" in lines["cylinder.a1"]
+    assert "250" in lines["cylinder.stroke"] and "mm" in lines["cylinder.stroke"]
+    code, stdout, _ = cli(["presets", "moog76-102"], capsys)
+    assert code == 0 and "SI value" in stdout and "source" in stdout
+    lines = {ln.split()[1]: ln for ln in stdout.splitlines() if ln.startswith("│")
+             and len(ln.split()) > 1}
+    assert "70" in lines["supply.ps"] and "bar" in lines["supply.ps"]
+    assert "7e+06 Pa" in lines["supply.ps"]
 
 
 def test_check_json_with_overrides(capsys) -> None:

@@ -175,17 +175,16 @@ def test_parquet_round_trip_with_units(tmp_path, model):
     assert _leftovers(tmp_path) == []
 
 
-def test_csv_round_trip_units_in_column_names(tmp_path):
+def test_csv_round_trip_same_names_as_parquet(tmp_path):
     r = analytic("fundamental")
     path = r.save(tmp_path / "run.csv")
     df = pd.read_csv(path)
-    expected = [f"{n}[{u}]" for n, u in r.units.items()]
-    assert list(df.columns) == expected
-    assert "p1[Pa]" in df.columns and "q2[m^3/s]" in df.columns and "X[-]" in df.columns
-    for name, unit in r.units.items():
-        np.testing.assert_array_equal(df[f"{name}[{unit}]"].to_numpy(), getattr(r, name))
-    assert df["X[-]"].isna().all()  # the fundamental model has no X factor
-    assert df["ref[-]"].isna().all() and df["error[-]"].isna().all()  # open loop
+    names = ["t", *r.to_pandas().columns]  # t, u, xs, ... as in Parquet and NetCDF
+    assert list(df.columns) == names
+    for name in names:
+        np.testing.assert_array_equal(df[name].to_numpy(), getattr(r, name))
+    assert df["X"].isna().all()  # the fundamental model has no X factor
+    assert df["ref"].isna().all() and df["error"].isna().all()  # open loop
     assert _leftovers(tmp_path) == []
 
 
@@ -194,11 +193,12 @@ def test_netcdf_round_trip(tmp_path):
     path = r.save(tmp_path / "run.nc")
     with xr.open_dataset(path, engine="h5netcdf") as ds:
         ds.load()
-    np.testing.assert_array_equal(ds["time"].to_numpy(), r.t)
+    np.testing.assert_array_equal(ds["t"].to_numpy(), r.t)  # the name of every format
     for name in SERIES:
         np.testing.assert_array_equal(ds[name].to_numpy(), getattr(r, name))
         assert ds[name].attrs["units"] == r.units[name]
-    assert ds["time"].attrs["units"] == "s"
+        assert ds[name].dims == ("t",)
+    assert ds["t"].attrs["units"] == "s"
     assert ds.attrs["model"] == "generalised"
     assert Drive.from_dict(json.loads(ds.attrs["parameters"])) == r.drive
     assert json.loads(ds.attrs["solver_stats"])["n_restarts"] == 2
@@ -243,7 +243,7 @@ def test_failing_writer_leaves_existing_file_untouched(tmp_path, monkeypatch, na
     elif name.endswith(".parquet"):
         monkeypatch.setattr(Result, "_write_parquet", broken)
     else:
-        monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+        monkeypatch.setattr(Result, "_write_netcdf", broken)
     with pytest.raises(RuntimeError, match="disk on fire"):
         r.save(path)
     assert path.read_bytes() == good
@@ -448,7 +448,7 @@ def test_closed_loop_result_stores_reference_and_tracking_error(tmp_path):
     # the sample at the step time belongs to the piece before it (t_ref of its segment)
     assert r.ref[np.flatnonzero(r.t == 0.2)[0]] == 0.125
     df = pd.read_csv(r.save(tmp_path / "p.csv"))
-    np.testing.assert_array_equal(df["ref[m]"].to_numpy(), r.ref)
+    np.testing.assert_array_equal(df["ref"].to_numpy(), r.ref)
     vel = c.velocity_control(0.09, kp=5.0, ki=2000.0, u_min=-5.0)
     rv = hd.simulate(drive, vel, 0.3, output_dt=1e-3)
     assert rv.meta["control"] == "velocity" and rv.units["error"] == "m/s"

@@ -84,7 +84,21 @@ def test_parse_quantity(text, unit, si) -> None:
         (True, "Pa", "got a boolean"),
         ([1], "Pa", "got an array"),
         ({"a": 1}, "Pa", "got a table"),
-        ("2 (", "Pa", "cannot parse"),
+        ("2 (", "Pa", "unbalanced parentheses"),
+        # a quantity is one number and a unit, nothing more (these were misread)
+        ("70 bar 2", "Pa", "unexpected '2' after 'bar'"),
+        ("70 bar + 30 bar", "Pa", "unexpected '+ 30 bar'"),
+        ("70 bar!", "Pa", "unexpected '!'"),
+        ("70 bar # typo", "Pa", "unexpected '# typo'"),
+        ("1 🔥 bar", "Pa", "unexpected '🔥 bar'"),
+        ("50 cm^3 0", "m^3", "unexpected '0'"),
+        ("1 m/inf", "m/s", "'inf' is not a unit"),
+        ("1 m/nan", "m/s", "'nan' is not a unit"),
+        ("1 " + "(" * 330 + "m" + ")" * 330, "m", "longer than 100 characters"),
+        ("1 " + "(" * 12 + "m" + ")" * 12, "m", "nested deeper than 8"),
+        ("1 m" * 40, "m", "longer than 100 characters"),
+        ("1 m/", "m", "ends in '/'"),
+        ("1 /m", "1/m", "'/' must follow a unit"),
         ("5 m", "-", "expected a dimensionless number"),
         ("100 degC", "Pa", "expected a pressure"),
     ],
@@ -94,6 +108,12 @@ def test_parse_quantity_errors(text, unit, fragment) -> None:
         parse_quantity(text, unit, "f")
     assert fragment in str(info.value)
     assert info.value.field == "f"
+
+
+def test_gpm_is_us_gallons_per_minute() -> None:
+    # 1 US liquid gallon = 231 in^3 = 3.785411784 L (exact by definition)
+    assert parse_quantity("2 gpm", "m^3/s", "f") == pytest.approx(2 * 3.785411784e-3 / 60,
+                                                                  rel=1e-12)
 
 
 def test_every_params_unit_has_a_kind_and_is_readable_by_pint() -> None:
@@ -171,7 +191,7 @@ def test_default_preset_and_changes() -> None:
 
 
 def test_special_drive_fields() -> None:
-    s = scen('[drive.ports]\nlaps = ["1 um", 2e-6, "3 um", "4 um"]\n'
+    s = scen('[drive.ports]\nlaps = ["1 um", "2e-6 m", "3 um", "4 um"]\n'
              '[drive.load]\nstatic = "200 N"\nforce = { type = "step", level = "1 kN", '
              't0 = "0.5 s" }\n[drive.valve]\norder = 2\nwn = "50 Hz"\n' + STEP + SIM)
     assert s.drive.ports.laps == pytest.approx((1e-6, 2e-6, 3e-6, 4e-6))
@@ -183,7 +203,7 @@ def test_special_drive_fields() -> None:
 
 
 def test_all_problems_are_listed() -> None:
-    text = ('[drive.supply]\nps = "70 kg"\n[drive.cylinder]\na1 = -1\n'
+    text = ('[drive.supply]\nps = "70 kg"\n[drive.cylinder]\na1 = "-1 m^2"\n'
             '[command]\ntype = "square"\namplitude = "5 V"\nfrequency = "0 Hz"\n'
             '[simulation]\nt_end = "1 s"\nmodel = "x"\n')
     with pytest.raises(ScenarioError) as info:
@@ -195,7 +215,7 @@ def test_all_problems_are_listed() -> None:
     assert isinstance(info.value, ParameterError)
     # once the schema is satisfied, the Drive's own checks are reported the same way
     with pytest.raises(ScenarioError) as info:
-        scen('[drive.cylinder]\na1 = -1\nv01 = "-1 L"\n' + STEP + SIM)
+        scen('[drive.cylinder]\na1 = "-1 m^2"\nv01 = "-1 L"\n' + STEP + SIM)
     assert [p[0] for p in info.value.problems] == ["drive.cylinder.a1", "drive.cylinder.v01"]
     assert 'drive.cylinder.v01 = "-1 L": must be >= 0' in str(info.value)
 
@@ -230,15 +250,15 @@ def test_unknown_key_does_not_hide_the_other_problems_of_its_table() -> None:
     [
         ('type = "step"\nlevel = "2 V"\nt0 = "10 ms"', c.step(2.0, 0.01)),
         ('type = "constant"\nlevel = "1500 mV"', c.constant(1.5)),
-        ('type = "ramp"\nslope = "2 V/s"\nt0 = 0.1', c.ramp(2.0, 0.1)),
-        ('type = "square"\namplitude = 5\nfrequency = "2 Hz"\noffset = "1 V"',
+        ('type = "ramp"\nslope = "2 V/s"\nt0 = "0.1 s"', c.ramp(2.0, 0.1)),
+        ('type = "square"\namplitude = "5 V"\nfrequency = "2 Hz"\noffset = "1 V"',
          c.square(5.0, 2.0, 1.0)),
         ('type = "sawtooth"\namplitude = "7.67 V"\nfrequency = "500 mHz"',
          c.sawtooth(7.67, 0.5)),
-        ('type = "triangle"\namplitude = "1 V"\nfrequency = 1', c.triangle(1.0, 1.0)),
+        ('type = "triangle"\namplitude = "1 V"\nfrequency = "1 Hz"', c.triangle(1.0, 1.0)),
         ('type = "sine"\namplitude = "1 V"\nfrequency = "1 Hz"\nphase = "90 deg"',
          c.sine(1.0, 1.0, 0.0, math.pi / 2)),
-        ('type = "table"\nt = [0, "0.5 s", 1]\nvalues = [0, "2 V", 2]',
+        ('type = "table"\nt = [0, "0.5 s", "1 s"]\nvalues = [0, "2 V", "2 V"]',
          c.table([0.0, 0.5, 1.0], [0.0, 2.0, 2.0])),
     ],
 )
@@ -248,7 +268,7 @@ def test_signal_types(table, expected) -> None:
 
 
 def test_sum_of_terms() -> None:
-    s = scen('[command]\ntype = "sum"\n[[command.terms]]\ntype = "step"\nlevel = 1\n'
+    s = scen('[command]\ntype = "sum"\n[[command.terms]]\ntype = "step"\nlevel = "1 V"\n'
              '[[command.terms]]\ntype = "sine"\namplitude = "0.5 V"\nfrequency = "2 Hz"\n'
              + SIM)
     expected = c.step(1.0) + c.sine(0.5, 2.0)
@@ -260,7 +280,7 @@ def test_closed_loop() -> None:
     s = scen('[command]\ntype = "velocity_control"\nkp = "100 V/(m/s)"\nki = "20 V/m"\n'
              'u_max = "8 V"\n[command.reference]\ntype = "step"\nlevel = "90 mm/s"\n' + SIM)
     assert s.command == c.velocity_control(c.step(0.09), kp=100.0, ki=20.0, u_max=8.0)
-    s = scen('[command]\ntype = "position_control"\nkp = 500\nreference = "10 cm"\n' + SIM)
+    s = scen('[command]\ntype = "position_control"\nkp = "500 V/m"\nreference = "10 cm"\n' + SIM)
     assert s.command == c.position_control(0.1, kp=500.0)
 
 
@@ -376,3 +396,58 @@ def test_examples_load_without_pint() -> None:
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
+
+
+# ------------------------------------------------------------- issue 7 items 11-12
+def test_utf8_bom_is_accepted_in_toml(tmp_path) -> None:
+    from hydrodrive.scenario import load_scenario
+
+    f = tmp_path / "bom.toml"
+    f.write_bytes(b"\xef\xbb\xbf" + b'[command]\ntype = "step"\nlevel = "1 V"\n'
+                  b'[simulation]\nt_end = "0.1 s"\n')
+    assert load_scenario(f).command.level == 1.0
+
+
+def test_messages_show_numpy_scalars_as_numbers() -> None:
+    import numpy as np
+
+    assert str(ParameterError("f", np.float64(1.5), "must be > 2")) == "f = 1.5: must be > 2"
+    long = str(ParameterError("f", "x" * 10_000, "too long"))
+    assert len(long) < 300 and "10002 characters" in long
+
+
+def test_csv_table_time_unit(tmp_path) -> None:
+    from hydrodrive.commands import table_from_csv
+
+    f = tmp_path / "cmd.csv"
+    f.write_text("t,u\n0,0\n500,2\n1500,2\n")
+    assert table_from_csv(f, time_unit="ms").t.tolist() == [0.0, 0.5, 1.5]
+    assert table_from_csv(f).t.tolist() == [0.0, 500.0, 1500.0]
+    with pytest.raises(ParameterError, match="time_unit"):
+        table_from_csv(f, time_unit="fortnight")
+    with pytest.raises(ParameterError, match="not a regular file"):
+        table_from_csv("/dev/zero")
+
+
+# ------------------------------------------------------------- issue 9 item 4: units
+def test_bare_number_for_a_dimensional_key_is_refused() -> None:
+    with pytest.raises(ScenarioError) as info:
+        scen(STEP + SIM, overrides=["supply.ps=210"])
+    msg = str(info.value)
+    assert 'drive.supply.ps = 210: a bare number needs a unit' in msg and '"210 Pa"' in msg
+    # zero and dimensionless keys may be bare
+    s = scen("[drive.cylinder]\nv01 = 0\n[drive.valve]\nzeta = 0.7\n" + STEP + SIM)
+    assert s.drive.cylinder.v01 == 0.0 and s.drive.valve.zeta == 0.7
+
+
+def test_drive_replace_accepts_a_quantity_string() -> None:
+    d = presets.get("moog76-102")
+    assert d.replace(**{"supply.ps": "210 bar"}).supply.ps == 2.1e7
+    assert d.replace(supply={"ps": "100 bar"}).supply.ps == 1e7
+    with pytest.raises(ParameterError, match="got mass"):
+        d.replace(**{"supply.ps": "210 kg"})
+
+
+def test_generalized_is_an_alias() -> None:
+    s = scen(STEP + SIM + 'model = "generalized"\n')
+    assert s.settings["model"] == "generalised"

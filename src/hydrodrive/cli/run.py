@@ -3,10 +3,12 @@
 Only typer (and the standard library) is imported at module level; the scenario layer,
 numba, pandas, matplotlib and rich are imported inside the commands.
 
-Output safety of ``run``: everything is written into a fresh temporary folder beside the
-output folder (each file atomically, too) and swapped in with renames only when every file
-is complete. A failed or interrupted run removes its temporary folder and leaves an existing
-output folder exactly as it was; an existing output folder is replaced only with ``--force``.
+Output safety of ``run`` (docs/scenarios.md, "Output folders"): the output folder is taken
+with :func:`hydrodrive._io.claim_output_dir` before the simulation starts (a second run into
+the same folder fails at once); everything is written into a temporary folder beside it (each
+file atomically, too) and swapped in with renames only when every file is complete. A failed
+or interrupted run removes its temporary folder and leaves an existing output folder exactly
+as it was; ``--force`` replaces only a folder of hydrodrive's own outputs, never anything else.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from typing import Annotated, Any
 
 import typer
 
-from hydrodrive._io import jsonable, replace_dir
+from hydrodrive._io import jsonable
 from hydrodrive.cli import app
 from hydrodrive.errors import ModelValidityWarning
 
@@ -95,67 +97,91 @@ def run(
 
     sc = load_scenario(scenario, _overrides(sets, model, x_factor))
     out = output if output is not None else Path("out") / scenario.stem
-    tmp = _prepare(out, force)
     written: list[str] = []
-    try:
-        with _Progress(quiet) as progress, warnings.catch_warnings():
-            # shown once, below, as "warning: ..." lines; kept in summary.json
-            warnings.simplefilter("ignore", ModelValidityWarning)
-            result = sc.run(progress=progress)
-        written = _write_all(tmp, result, sc, fmt.value, out)
-        replace_dir(tmp, out)
-    except OSError as exc:
-        _remove(tmp)
-        raise _fs_error("output", out, exc) from None
-    except BaseException:
-        _remove(tmp)
-        raise
+    with _claim(out, force) as claim:
+        try:
+            with _Progress(quiet) as progress, warnings.catch_warnings():
+                # shown once, below, as "warning: ..." lines; kept in summary.json
+                warnings.simplefilter("ignore", ModelValidityWarning)
+                result = sc.run(progress=progress)
+            with _Stages(quiet, len(result)) as stage:
+                written = _write_all(claim.tmp, result, sc, fmt.value, out, stage)
+                stage("moving the files into place")
+                claim.commit(written)
+        except OSError as exc:
+            raise _fs_error("output", out, exc) from None
     if not quiet:
         _report(result, out, written)
     for note in result.meta.get("warnings", []):
         typer.echo(f"warning: {note}", err=True)
 
 
-def _prepare(out: Path, force: bool) -> Path:
-    """Check the output folder and create the temporary folder beside it."""
+def _claim(out: Path, force: bool) -> Any:
+    """Take the output folder (see :func:`hydrodrive._io.claim_output_dir`)."""
+    from hydrodrive._io import claim_output_dir
 
-    from hydrodrive.errors import ParameterError
-
-    if out.exists() or out.is_symlink():
-        if not out.is_dir() or out.is_symlink():
-            raise ParameterError("output", str(out), "exists and is not a folder; choose "
-                                 "another -o (it is never replaced, not even with --force)")
-        if not force:
-            raise ParameterError("output", str(out), "exists; use --force to replace it, or "
-                                 "choose another -o")
-    parent = out.parent
-    for ancestor in (parent, *parent.parents):
-        if ancestor.exists():
-            if not ancestor.is_dir():
-                raise ParameterError("output", str(out), f"cannot be created: {ancestor} is a "
-                                     "file, not a folder (Not a directory)")
-            break
     try:
-        parent.mkdir(parents=True, exist_ok=True)
-        from hydrodrive._io import make_temp_dir
-
-        return make_temp_dir(out)
+        return claim_output_dir(out, force, "run")
     except OSError as exc:
         raise _fs_error("output", out, exc) from None
 
 
-def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path) -> list[str]:
-    """Write every output file into `tmp` (each one atomically); return their names."""
+def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path,
+               stage: Any = None) -> list[str]:
+    """Write every output file into `tmp` (each one atomically); return their names.
+    ``stage(label)`` is called before each step (the CLI shows it)."""
     from hydrodrive._io import atomic_path, atomic_write_text
 
+    stage = stage or (lambda label: None)
     series = _FILES[fmt]
+    stage(f"writing {series}")
     result.save(tmp / series, format=fmt)
-    fig = result.plot(tmp / "figure.png")
+    stage("drawing figure.png")
+    fig = _plot_view(result).plot(tmp / "figure.png")
+    stage("writing figure.svg")
     with atomic_path(tmp / "figure.svg") as p:
         fig.savefig(p, format="svg")
     files = [series, "figure.png", "figure.svg", "summary.json"]
+    stage("writing summary.json")
     atomic_write_text(tmp / "summary.json", _summary_json(result, sc, files, out))
     return files
+
+
+#: most samples drawn in figure.png/.svg; longer results are drawn as their envelope
+PLOT_POINTS = 200_000
+
+
+def _plot_view(result: Any, max_points: int = PLOT_POINTS) -> Any:
+    """`result` reduced to at most about `max_points` samples for drawing: each bucket of k
+    consecutive samples becomes two, the minimum and the maximum of every series in the
+    order they occur (at the bucket's first and last time), so that no peak is lost.
+    A 3,600-s run at 0.1 ms (36 million samples) is drawn from 200,000 points instead of
+    exhausting memory in matplotlib; the files keep every sample."""
+    import dataclasses
+
+    import numpy as np
+
+    n = len(result)
+    k = -(-2 * n // max_points)  # ceil
+    if k <= 2:
+        return result
+    nb = n // k
+    m = nb * k
+    t = result.t
+    t_out = np.concatenate([np.stack([t[:m:k], t[k - 1:m:k]], axis=1).ravel(), t[m:]])
+    changes = {"t": t_out}
+    for f in dataclasses.fields(result):
+        a = getattr(result, f.name)
+        if f.name == "t" or not (isinstance(a, np.ndarray) and a.shape == (n,)):
+            continue
+        b = a[:m].reshape(nb, k)
+        lo = np.argmin(np.where(np.isnan(b), np.inf, b), axis=1)
+        hi = np.argmax(np.where(np.isnan(b), -np.inf, b), axis=1)
+        rows = np.arange(nb)
+        first, last = np.minimum(lo, hi), np.maximum(lo, hi)
+        pair = np.stack([b[rows, first], b[rows, last]], axis=1).ravel()
+        changes[f.name] = np.concatenate([pair, a[m:]])
+    return dataclasses.replace(result, **changes)
 
 
 def _summary_json(result: Any, sc: Any, files: list[str], out: Path) -> str:
@@ -178,12 +204,6 @@ def _summary_json(result: Any, sc: Any, files: list[str], out: Path) -> str:
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     })
     return json.dumps(jsonable(summary), indent=2, allow_nan=False) + "\n"
-
-
-def _remove(tmp: Path) -> None:
-    import shutil
-
-    shutil.rmtree(tmp, ignore_errors=True)
 
 
 class _Progress:
@@ -218,6 +238,44 @@ class _Progress:
             self.bar.start()
             self.task = self.bar.add_task("sim", total=float(t_end))
         self.bar.update(self.task, completed=float(t_done))
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+class _Stages:
+    """``stage(label)`` callback: a rich bar on stderr over the steps that write the
+    outputs (series file, figures, summary, the final move), for results large enough for
+    writing to take a while (more than ``min_samples``)."""
+
+    min_samples = 200_000
+    steps = 5  # the four stages of _write_all and the move into place
+
+    def __init__(self, quiet: bool, n_samples: int) -> None:
+        self.show = not quiet and n_samples > self.min_samples
+        self.bar: Any = None
+        self.task: Any = None
+        self.done = 0
+
+    def __enter__(self) -> _Stages:
+        if self.show:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self.bar = Progress(
+                TextColumn("{task.description}"), BarColumn(),
+                TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
+                console=Console(stderr=True), transient=True,
+            )
+            self.bar.start()
+            self.task = self.bar.add_task("writing outputs", total=self.steps)
+        return self
+
+    def __call__(self, label: str) -> None:
+        if self.bar is not None:
+            self.bar.update(self.task, completed=self.done, description=label)
+        self.done += 1
 
     def __exit__(self, *exc: object) -> None:
         if self.bar is not None:
@@ -273,6 +331,17 @@ def check(
     if fmt is ListFormat.csv:
         _csv_out(("field", "value", "unit", "changed"), rows + settings)
         return
+    from hydrodrive.cli._display import engineering
+
+    def eng(path: str, value: Any, unit: str, mark: str) -> tuple[str, ...]:
+        shown, shown_unit = engineering(value, unit)
+        si = _fmt_value(value) + ("" if unit in ("", "-") or value is None else f" {unit}")
+        return (path, shown, shown_unit, si, mark)
+
+    rows = [eng(path, d["value"], d["unit"], "set" if d["changed"] else "")
+            for path, d in resolved["drive"].items()]
+    settings = [eng(f"simulation.{k}", v["value"], v["unit"], "")
+                for k, v in resolved["simulation"].items()]
     from rich.console import Console
     from rich.table import Table
 
@@ -280,23 +349,23 @@ def check(
     console.print(f"[bold]{scenario}[/bold]: valid (preset {resolved['preset']}"
                   + (f", overrides: {' '.join(resolved['overrides'])}" if sc.overrides else "")
                   + ")")
-    table = Table("field", "value", "unit", "", title="drive", title_justify="left")
+    table = Table("field", "value", "unit", "SI value", "changed", title="drive",
+                  title_justify="left")
     for r in rows:
         table.add_row(*r)
     console.print(table)
     console.print("[bold]command[/bold]: " + _fmt_command(resolved["command"]))
-    sim = Table("setting", "value", "unit", title="simulation", title_justify="left")
+    sim = Table("setting", "value", "unit", "SI value", title="simulation",
+                title_justify="left")
     for r in settings:
-        sim.add_row(*r[:3])
+        sim.add_row(*r[:4])
     console.print(sim)
 
 
 def _fmt_value(value: Any) -> str:
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if isinstance(value, list):
-        return "[" + ", ".join(_fmt_value(v) for v in value) + "]"
-    return "none" if value is None else str(value)
+    from hydrodrive.cli._display import fmt_value
+
+    return fmt_value(value)
 
 
 def _fmt_command(d: dict[str, Any]) -> str:
@@ -377,7 +446,13 @@ def presets(
         from rich.console import Console
         from rich.table import Table
 
-        table = Table(*header, title=f"preset {name}", title_justify="left")
-        for r in rows:
-            table.add_row(*r)
+        from hydrodrive.cli._display import engineering
+
+        prov = P.provenance(name)
+        table = Table("field", "value", "unit", "SI value", "source", "description",
+                      title=f"preset {name}", title_justify="left")
+        for f, value, unit, source, description in rows:
+            shown, shown_unit = engineering(prov[f][0], unit)
+            si = value + ("" if unit in ("", "-") or prov[f][0] is None else f" {unit}")
+            table.add_row(f, shown, shown_unit, si, source, description)
         Console().print(table)

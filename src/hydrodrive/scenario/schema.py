@@ -16,6 +16,7 @@ force) and their annotations must be evaluated where they are written.
 import dataclasses
 import difflib
 import functools
+import math
 from typing import Annotated, Any, ClassVar, Literal, Union
 
 from pydantic import (
@@ -30,7 +31,8 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from hydrodrive.scenario.units import _Bad, _convert, check_unit, describe_unit
+from hydrodrive.limits import ATOL_MAX, RTOL_MAX, RTOL_MIN
+from hydrodrive.scenario.units import KINDS, _Bad, _convert, check_unit, describe_unit
 
 # ------------------------------------------------------------------------------ constants
 MODELS = ("generalised", "fundamental")
@@ -83,6 +85,9 @@ class _Quantity:
     def __call__(self, value: Any) -> float | None:
         if self.nullable and isinstance(value, str) and value.strip().lower() == "none":
             return None
+        bare = bare_number_problem(value, self.unit)
+        if bare:
+            raise _fail(bare)
         try:
             x = _convert(value, self.unit)
         except _Bad as exc:
@@ -100,6 +105,34 @@ class _Quantity:
         if self.le is not None and not x <= self.le:
             raise _fail(f"must be <= {self.le:g}{u} (got {x:g}{u})")
         return x
+
+
+def bare_number_problem(value: Any, unit: str) -> str | None:
+    """Why `value` may not stand for a quantity in `unit`: a bare number (or a string holding
+    only a number) for a dimensional key is refused, since ``ps = 210`` would silently be
+    210 Pa (docs/scenarios.md, "Units"). Zero (the same in every unit) and dimensionless keys
+    (unit ``"-"``) may be bare. None when `value` is acceptable."""
+    if unit in ("-", ""):
+        return None
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, str):
+        try:
+            number = float(value.strip())
+        except ValueError:
+            return None
+        text = value.strip()
+    elif isinstance(value, int | float):
+        number, text = (1.0 if abs(value) > 1e300 else float(value)), repr(value)
+        if len(text) > 40:
+            return None  # too large for float64: refused as not finite
+    else:
+        return None
+    if number == 0.0:
+        return None
+    kind, example = KINDS.get(unit, (f"a quantity in {unit}", f"1 {unit}"))
+    return (f"a bare number needs a unit: {kind} is written like \"{example}\" (write "
+            f"\"{text} {unit}\" if SI is meant)")
 
 
 def Q(unit: str, **bounds: Any) -> Any:  # noqa: N802 - reads like a type in annotations
@@ -126,6 +159,9 @@ class _QuantityArray:
             raise _fail(f"expected {what}; got {len(value)} values")
         out = []
         for i, item in enumerate(value):
+            bare = bare_number_problem(item, self.unit)
+            if bare:
+                raise _fail(f"element [{i}] = {item!r}: {bare}")
             try:
                 out.append(_convert(item, self.unit))
             except _Bad as exc:
@@ -138,15 +174,22 @@ def QArray(unit: str, **kw: Any) -> Any:  # noqa: N802
     return Annotated[Any, BeforeValidator(_QuantityArray(unit, **kw))]
 
 
+#: other spellings accepted for a choice -> the name used everywhere else
+ALIASES = {"generalized": "generalised"}
+
+
 class _Choice:
-    """Before-validator: one of a fixed set of strings, with a did-you-mean."""
+    """Before-validator: one of a fixed set of strings (or an alias of one, see
+    :data:`ALIASES`), with a did-you-mean."""
 
     def __init__(self, what: str, options: tuple[str, ...]) -> None:
         self.what, self.options = what, options
 
     def __call__(self, value: Any) -> str:
-        if isinstance(value, str) and value in self.options:
-            return value
+        if isinstance(value, str):
+            value = ALIASES.get(value, value) if ALIASES.get(value) in self.options else value
+            if value in self.options:
+                return value
         raise _fail(unknown(self.what, value, self.options))
 
 
@@ -156,28 +199,34 @@ def Choice(what: str, options: tuple[str, ...]) -> Any:  # noqa: N802
 
 
 class _Integer:
-    def __init__(self, gt: int) -> None:
-        self.gt = gt
+    def __init__(self, gt: int, le: int) -> None:
+        self.gt, self.le = gt, le
 
     def __call__(self, value: Any) -> int:
         x = value
-        if isinstance(value, float) and value.is_integer():
-            x = int(value)
-        elif isinstance(value, str):
+        expected = f"expected an integer, {self.gt} < n <= {self.le:.0e} (e.g. 100000)"
+        if isinstance(value, str):
             try:
-                x = int(float(value.strip().replace("_", "")))
+                x = float(value.strip().replace("_", ""))
             except ValueError:
-                raise _fail("expected an integer (e.g. 100000)") from None
+                raise _fail(expected) from None
+        if isinstance(x, float):
+            if not (math.isfinite(x) and x.is_integer()):
+                raise _fail(expected)
+            if not self.gt < x <= self.le:  # before int(): 1e300 is an integer too
+                raise _fail(f"{expected}; got {x:g}")
+            x = int(x)
         if isinstance(x, bool) or not isinstance(x, int):
-            raise _fail("expected an integer (e.g. 100000)")
-        if not x > self.gt:
-            raise _fail(f"must be an integer > {self.gt}")
+            raise _fail(expected)
+        if not self.gt < x <= self.le:
+            got = f"{x:.6g}" if abs(x) < 10**300 else f"a {len(str(abs(x)))}-digit integer"
+            raise _fail(f"{expected}; got {got}")
         return x
 
 
-def Integer(gt: int = 0) -> Any:  # noqa: N802
-    """Annotation of an integer field (> `gt`)."""
-    return Annotated[Any, BeforeValidator(_Integer(gt))]
+def Integer(gt: int = 0, le: int = 10**12) -> Any:  # noqa: N802
+    """Annotation of an integer field (`gt` < n <= `le`)."""
+    return Annotated[Any, BeforeValidator(_Integer(gt, le))]
 
 
 def _boolean(value: Any) -> bool:
@@ -212,7 +261,9 @@ class Strict(BaseModel):
             allowed = list(cls.model_fields)
             extra = [str(k) for k in data if k not in cls.model_fields]
             if extra:
-                lines = [(k, unknown(cls._what, k, allowed)) for k in extra]
+                # a "did you mean" for the first ones only: messages list 25 problems
+                lines = [(k, unknown(cls._what, k, allowed)) for k in extra[:25]]
+                lines += [(k, f"unknown {cls._what}") for k in extra[25:]]
                 # the known keys are checked too, so that one misspelt key does not hide
                 # the other problems of its table (a missing key, a wrong dimension)
                 try:
@@ -301,6 +352,16 @@ def _signal_models(unit: str) -> dict[str, type[Strict]]:
     return models
 
 
+#: most terms of one sum [-] (each is a primitive signal evaluated at every step)
+MAX_TERMS = 256
+
+
+def _few_terms(value: Any) -> Any:
+    if isinstance(value, list) and len(value) > MAX_TERMS:
+        raise _fail(f"a sum holds at most {MAX_TERMS} terms (got {len(value)})")
+    return value
+
+
 def _union(models: list[type[Strict]]) -> Any:
     return Annotated[Union[tuple(models)], Field(discriminator="type")]  # noqa: UP007
 
@@ -315,7 +376,7 @@ def signal_types(unit: str) -> dict[str, type[Strict]]:
         """``[[...terms]]``: the sum of primitive signals."""
 
         type: Literal["sum"]
-        terms: Annotated[list[Term], Field(min_length=1)]
+        terms: Annotated[list[Term], BeforeValidator(_few_terms), Field(min_length=1)]
 
     SumSignal.unit = unit  # type: ignore[attr-defined]
     SumSignal._what = 'key for type = "sum"'
@@ -402,17 +463,22 @@ def drive_model() -> type[Strict]:
 
 
 # ----------------------------------------------------------------------------- simulation
+#: shortest simulated time [s]: a thousandth of the fastest time scale of the model (the
+#: valve's, about a millisecond); shorter runs (5e-324 s) are typing errors
+T_END_MIN = 1e-6
+
+
 class Simulation(Strict):
     """``[simulation]``: the keyword arguments of ``simulate()``."""
 
     _what: ClassVar[str] = "simulation setting"
 
-    t_end: Q("s", gt=0.0)
+    t_end: Q("s", ge=T_END_MIN)
     model: Choice("model", MODELS) = "generalised"
     x_factor: Choice("x_factor method", X_FACTORS) = "exact"
     x_rate: Boolean = None
-    rtol: Q("-", gt=0.0, le=0.1) = None
-    atol: Q("-", gt=0.0) = None
+    rtol: Q("-", ge=RTOL_MIN, le=RTOL_MAX) = None
+    atol: Q("-", gt=0.0, le=ATOL_MAX) = None
     output_dt: Q("s", gt=0.0) = None
     x0: Q("m") = None
     solver: Choice("solver", SOLVERS) = None

@@ -28,6 +28,7 @@ _LAZY = {
     "ModelValidityWarning": "hydrodrive.errors",
     "presets": "hydrodrive.presets",
     "commands": "hydrodrive.commands",
+    "sweep": "hydrodrive.sweep",
 }
 
 __all__ = sorted([*_LAZY, "__version__"])

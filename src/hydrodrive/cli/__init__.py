@@ -42,7 +42,7 @@ def _register() -> None:
     module adds its commands to ``app`` when imported."""
     from importlib import import_module
 
-    for name in ("run", "reproduce", "xfactor", "bench"):
+    for name in ("run", "reproduce", "xfactor", "sweep", "bench"):
         import_module(f"hydrodrive.cli.{name}")
 
 

@@ -71,7 +71,8 @@ def _step(result: Any, ctx: Context) -> tuple[np.ndarray, np.ndarray, float, flo
         bps = ctx.command.breakpoints(float(t[-1]))
         t_step = float(bps[0]) if len(bps) else 0.0
     target = float(ref[-1]) if ref is not None else float(y[-1])
-    y0 = float(np.interp(t_step, t, y))
+    before = np.flatnonzero(t < t_step)
+    y0 = float(y[before[-1]] if before.size else y[0])  # the value before the step
     keep = t >= t_step
     return t[keep], y[keep], y0, target, t_step
 

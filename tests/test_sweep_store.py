@@ -6,6 +6,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pyarrow as pa
 import pytest
@@ -79,12 +80,12 @@ def test_file_and_missing_resume(tmp_path):
 
 def test_second_writer_refused(tmp_path):
     out = tmp_path / "out"
-    code = ("import sys, time; from pathlib import Path; sys.path.insert(0, %r)\n"
+    root = str(Path(__file__).resolve().parents[1])
+    code = (f"import sys, time; from pathlib import Path; sys.path.insert(0, {root!r})\n"
             "import tests.test_sweep_store as t\n"
-            "st = t._open(Path(%r)); print('locked', flush=True); time.sleep(60)\n"
-            % (os.getcwd(), str(out)))
+            f"st = t._open(Path({str(out)!r})); print('locked', flush=True); time.sleep(60)\n")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True,
-                            cwd=os.getcwd())
+                            cwd=root)
     try:
         assert proc.stdout.readline().strip() == "locked"
         mode = check_out(out, "abc", resume=True, force=False)

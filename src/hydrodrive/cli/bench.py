@@ -175,4 +175,29 @@ def sim(
     typer.echo(verdict)
 
 
+@bench_app.command("sweep")
+def sweep(
+    n: int = typer.Option(10_000, "--n", help="Cases (a 4-parameter grid, cut to n)."),
+    workers: Annotated[list[int] | None, typer.Option(
+        "--workers", help="Worker counts to run (repeatable); default 1 and 2.")] = None,
+    sample: int = typer.Option(200, "--sample", help="Cases timed in-process."),
+    fmt: str = typer.Option("table", "--format", help="table or json."),
+) -> None:
+    """Sweep engine: N closed-loop position steps on 1 and 2 workers (docs/sweeps.md)."""
+    from hydrodrive.bench.sweep import print_report, run
+    from hydrodrive.errors import ParameterError
+
+    for option, value, low in (("--n", n, 1), ("--sample", sample, 1)):
+        if value < low:
+            raise ParameterError(option, value, f"must be an integer >= {low}")
+    if fmt not in ("table", "json"):
+        raise ParameterError("--format", fmt, "must be table or json")
+    counts = tuple(workers or (1, 2))
+    if any(w < 1 for w in counts):
+        raise ParameterError("--workers", list(counts), "each must be an integer >= 1")
+    out = run(n=n, workers=counts, sample=sample,
+              progress=lambda what: typer.echo(f"running: {what}", err=True))
+    print_report(out, fmt, typer.echo)
+
+
 app.add_typer(bench_app, name="bench")

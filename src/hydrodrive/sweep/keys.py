@@ -194,7 +194,7 @@ class CaseBuilder:
         Scenarios kept for distinct non-drive values (grids repeat them).
     """
 
-    def __init__(self, base: Base, keys: list[KeyInfo], cache_size: int = 64) -> None:
+    def __init__(self, base: Base, keys: list[KeyInfo], cache_size: int = 1024) -> None:
         self.base = base
         self.keys = {k.name: k for k in keys}
         self._cache: OrderedDict[tuple[str, ...], Any] = OrderedDict()

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -43,38 +43,63 @@ class Context:
 
     command: Any
     options: dict[str, float]
+    memo: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
 
 def _var(result: Any, name: str) -> np.ndarray:
     return getattr(result, name)
 
 
-def _controlled(result: Any, ctx: Context) -> tuple[np.ndarray, np.ndarray | None]:
-    """(y, reference) at the samples: x or v and its reference (None open loop)."""
+_REFS: dict[tuple[int, int, float, float], tuple[Any, np.ndarray, float]] = {}
+
+
+def _reference(cmd: Any, t: np.ndarray) -> tuple[np.ndarray, float]:
+    """(reference at the samples, time of its first breakpoint [s]), kept per command and
+    time grid: the cases of a sweep share them (a command object is reused by the case
+    builder for every case with the same command values)."""
+    key = (id(cmd), t.size, float(t[0]), float(t[-1]))
+    hit = _REFS.get(key)
+    if hit is not None and hit[0] is cmd and hit[1].size == t.size:
+        return hit[1], hit[2]
+    ref = np.asarray(cmd.reference(t), dtype=np.float64)
+    bps = cmd.breakpoints(float(t[-1]))
+    t_step = float(bps[0]) if len(bps) else 0.0
+    if len(_REFS) > 256:
+        _REFS.clear()
+    _REFS[key] = (cmd, ref, t_step)
+    return ref, t_step
+
+
+def _controlled(result: Any, ctx: Context) -> tuple[np.ndarray, np.ndarray | None, float]:
+    """(y, reference, t_step) at the samples: x or v, its reference (None open loop) and the
+    time of the reference's first breakpoint (0 open loop)."""
+    if "controlled" in ctx.memo:
+        return ctx.memo["controlled"]
     from hydrodrive.commands import Controller
 
     cmd = ctx.command
     if isinstance(cmd, Controller):
         y = result.x if cmd.mode == "position" else result.v
-        return y, np.asarray(cmd.reference(result.t), dtype=np.float64)
-    return result.x, None
+        ref, t_step = _reference(cmd, result.t)
+        out = (y, ref, t_step)
+    else:
+        out = (result.x, None, 0.0)
+    ctx.memo["controlled"] = out
+    return out
 
 
 def _step(result: Any, ctx: Context) -> tuple[np.ndarray, np.ndarray, float, float, float]:
     """(t, y, y0, target, t_step) of the step response from the first reference breakpoint."""
-    y, ref = _controlled(result, ctx)
+    if "step" in ctx.memo:
+        return ctx.memo["step"]
+    y, ref, t_step = _controlled(result, ctx)
     t = result.t
-    t_step = 0.0
-    from hydrodrive.commands import Controller
-
-    if isinstance(ctx.command, Controller):
-        bps = ctx.command.breakpoints(float(t[-1]))
-        t_step = float(bps[0]) if len(bps) else 0.0
     target = float(ref[-1]) if ref is not None else float(y[-1])
     before = np.flatnonzero(t < t_step)
     y0 = float(y[before[-1]] if before.size else y[0])  # the value before the step
     keep = t >= t_step
-    return t[keep], y[keep], y0, target, t_step
+    ctx.memo["step"] = out = (t[keep], y[keep], y0, target, t_step)
+    return out
 
 
 def overshoot(result: Any, ctx: Context) -> float:
@@ -120,7 +145,7 @@ def settling_time(result: Any, ctx: Context) -> float:
 
 
 def _tracking(result: Any, ctx: Context) -> np.ndarray:
-    y, ref = _controlled(result, ctx)
+    y, ref, _ = _controlled(result, ctx)
     if ref is None:
         return np.full(1, math.nan)
     keep = result.t >= ctx.options["t_track"]
@@ -137,7 +162,7 @@ def tracking_max(result: Any, ctx: Context) -> float:
 
 
 def limit_cycle(result: Any, ctx: Context) -> float:
-    y, _ = _controlled(result, ctx)
+    y = _controlled(result, ctx)[0]
     t = result.t
     keep = t >= t[-1] - ctx.options["tail"] * (t[-1] - t[0])
     return float(np.ptp(y[keep]))

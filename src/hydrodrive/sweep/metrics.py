@@ -215,17 +215,27 @@ def null_pressure_jump(result: Any, ctx: Context) -> float:
     return float(np.max(p1) - np.min(p1))
 
 
+def _last_run(mask: np.ndarray) -> np.ndarray:
+    """Indices of the last contiguous block of True in `mask` (the last crossing; a run
+    starts with the spool at null, which is not one)."""
+    idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        return idx
+    gaps = np.flatnonzero(np.diff(idx) > 1)
+    return idx[gaps[-1] + 1:] if gaps.size else idx
+
+
 def null_pressure_gain(result: Any, ctx: Context) -> float:
-    u = result.drive.ports.underlap
-    keep = np.abs(result.xs) <= 0.5 * abs(u)
-    if np.count_nonzero(keep) < 3 or np.ptp(result.xs[keep]) == 0:
+    u = abs(result.drive.ports.underlap)
+    keep = _last_run(np.abs(result.xs) <= 0.1 * u)
+    if keep.size < 3 or np.ptp(result.xs[keep]) == 0:
         return math.nan
-    slope = np.polyfit(result.xs[keep], result.ple[keep], 1)[0]
-    return float(slope)
+    return float(np.polyfit(result.xs[keep], result.ple[keep], 1)[0])
 
 
 def root_switch_share(result: Any, ctx: Context) -> float:
-    """Spool travel where v changes sign inside the underlap, as the share (1 + xs/u)/2."""
+    """Spool travel where v last changes sign inside the underlap, as the share (1 + xs/u)/2
+    (the last one: a run starts with the spool at null, and its start-up may reverse v)."""
     u = result.drive.ports.underlap
     xs, v = result.xs, result.v
     inside = np.abs(xs) < u
@@ -233,7 +243,7 @@ def root_switch_share(result: Any, ctx: Context) -> float:
     idx = np.flatnonzero(inside[1:] & inside[:-1] & (sgn[1:] != sgn[:-1]) & (sgn[:-1] != 0))
     if idx.size == 0 or u <= 0:
         return math.nan
-    i = int(idx[0])
+    i = int(idx[-1])
     a = v[i] / (v[i] - v[i + 1])
     x0 = xs[i] + a * (xs[i + 1] - xs[i])
     return float(0.5 * (1.0 + x0 / u))
@@ -257,8 +267,16 @@ def supply_flow_max(result: Any, ctx: Context) -> float:
 
 
 def null_leakage(result: Any, ctx: Context) -> float:
-    i = int(np.argmin(np.abs(result.xs)))
-    return float(supply_flow(result)[i])
+    xs = result.xs
+    q = supply_flow(result)
+    idx = np.flatnonzero(np.sign(xs[1:]) != np.sign(xs[:-1]))
+    idx = idx[idx > 0]  # the run starts at xs = 0: not a crossing
+    if idx.size == 0:
+        i = int(np.argmin(np.abs(xs[1:]))) + 1 if xs.size > 1 else 0
+        return float(q[i])
+    i = int(idx[-1])
+    a = xs[i] / (xs[i] - xs[i + 1]) if xs[i] != xs[i + 1] else 0.0
+    return float(q[i] + a * (q[i + 1] - q[i]))
 
 
 def energy(result: Any, ctx: Context) -> float:
@@ -290,14 +308,15 @@ _NAMED: dict[str, tuple[str, str, Callable[[Any, Context], Any]]] = {
     "null_pressure_jump": ("Pa", "max − min of P1 while |xs| < underlap: the jump of the "
                            "chamber pressure as the valve crosses null (paper eqs 17, 19)",
                            null_pressure_jump),
-    "null_pressure_gain": ("Pa/m", "slope dPLE/dxs at null (least squares, |xs| <= u/2); a "
-                           "blocked piston gives 2·Ps/u (Merritt)", null_pressure_gain),
-    "root_switch_share": ("-", "(1 + xs*/u)/2 at the spool travel xs* where v changes sign "
-                          "inside the underlap (the hydraulic null); the X-root switch share "
+    "null_pressure_gain": ("Pa/m", "slope dPLE/dxs at null (least squares over the last crossing "
+                           "of |xs| <= u/10); a blocked piston gives 2·Ps/u (Merritt)",
+                           null_pressure_gain),
+    "root_switch_share": ("-", "(1 + xs*/u)/2 at the spool travel xs* where v last changes "
+                          "sign inside the underlap (the hydraulic null); the X-root switch share "
                           "1/(1+√γ) of paper Table 2 (docs/xfactor.md)", root_switch_share),
     "supply_flow_max": ("m^3/s", "largest flow drawn from the supply", supply_flow_max),
-    "null_leakage": ("m^3/s", "supply flow at the sample nearest xs = 0 (null leakage, "
-                     "Merritt: 2·Cd·w·u·√(Ps/ρ))", null_leakage),
+    "null_leakage": ("m^3/s", "supply flow where the spool last crosses xs = 0 (null "
+                     "leakage, Merritt: 2·Cd·w·u·√(Ps/ρ))", null_leakage),
     "energy": ("J", "energy drawn from the supply, ∫ (ps − pt)·Qs dt", energy),
     "gamma": ("-", "area ratio γ = a1/a2 of the case's drive",
               lambda r, c: float(r.drive.gamma)),

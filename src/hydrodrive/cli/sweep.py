@@ -44,7 +44,7 @@ def exit_code(n_failed: int) -> int:
 
 @sweep_app.command("run")
 def run(
-    sweep_file: Annotated[Path, typer.Argument(help="Sweep file (TOML): [sweep] and [space].",
+    sweep_file: Annotated[Path, typer.Argument(help="Sweep file (TOML): sweep and space tables.",
                                                show_default=False)],
     output: Annotated[Path, typer.Option("-o", "--output", help="Output folder: the Parquet "
                                          "dataset, one file per finished chunk.",
@@ -61,7 +61,7 @@ def run(
         "--force", help="Replace the sweep in OUT (only hydrodrive's files).")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
 ) -> None:
-    """Run every case of the sweep file's [space] on the base scenario; write OUT/."""
+    """Run every case of the sweep file's space on its base scenario; write OUT/ (Parquet)."""
     from hydrodrive.sweep.api import execute, load_sweep_file, plan
 
     sf = load_sweep_file(sweep_file)

@@ -137,15 +137,18 @@ def run(client: Any, job: Any, groups: list[list[tuple[int, dict[str, Any]]]],
 
     A KeyboardInterrupt cancels what is left and propagates.
     """
+    import uuid
+
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
 
     from hydrodrive.sweep.runner import run_chunk
 
+    run_id = uuid.uuid4().hex[:8]  # a fresh key per run: never an earlier run's result
     futures = {}
     for i, group in enumerate(groups):
         fut = client.submit(run_chunk, job, group, key=f"hydrodrive-sweep-{job.tag}-"
-                            f"{group[0][0]}-{i}", pure=False, retries=0)
+                            f"{run_id}-{group[0][0]}-{i}", pure=False, retries=0)
         futures[fut.key] = (fut, group)
     try:
         for fut in as_completed([f for f, _ in futures.values()]):

@@ -198,6 +198,7 @@ class CaseBuilder:
         self.base = base
         self.keys = {k.name: k for k in keys}
         self._cache: OrderedDict[tuple[str, ...], Any] = OrderedDict()
+        self._drives: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
         self._size = cache_size
 
     def scenario(self, case: dict[str, Any]) -> Any:
@@ -229,7 +230,16 @@ class CaseBuilder:
                 self._cache.popitem(last=False)
         else:
             self._cache.move_to_end(tag)
-        drive = sc.drive.replace(**drive_changes) if drive_changes else sc.drive
+        drive = sc.drive
+        if drive_changes:
+            # a Drive is immutable: the same changes on the same scenario give an equal one
+            dkey = (tag, *drive_changes.items())
+            drive = self._drives.get(dkey)
+            if drive is None:
+                drive = sc.drive.replace(**drive_changes)
+                self._drives[dkey] = drive
+                if len(self._drives) > self._size:
+                    self._drives.popitem(last=False)
         return drive, sc.command, sc.t_end, sc.simulate_kwargs()
 
 

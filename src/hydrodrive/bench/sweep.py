@@ -14,7 +14,10 @@ Figures, each measured once (a sweep of thousands of cases is its own average):
 * for 1 and 2 workers: ``wall_s`` (including the LocalCluster start), ``start_s`` (cluster
   start and worker warm-up), ``cases_per_s`` (after the start), and ``overhead_sweep`` =
   (run time × workers / cases) / sim_ms − 1, everything above simulate() included
-  (scheduling, transfers, the DataFrame).
+  (scheduling, transfers, the DataFrame); ``engine_share`` = 1 − (the cases' own wall
+  times) / (run time × workers): the share of the workers' time not spent in cases
+  (scheduling, transfers, idle workers at the end); ``load_average`` the machine's 1-minute
+  load when the run ended (other processes share the cores).
 
 Targets (issue 11): ≤ 30 s wall with 2 workers including the cluster start; 2 workers ≥ 1.8×
 the cases/s of 1; overhead above simulate() ≤ 20 %.
@@ -22,6 +25,7 @@ the cases/s of 1; overhead above simulate() ≤ 20 %.
 
 from __future__ import annotations
 
+import os
 import time
 from typing import Any
 
@@ -135,6 +139,8 @@ def run(n: int = 10_000, workers: tuple[int, ...] = (1, 2), sample: int = 200,
             progress(f"{len(p.space)} cases on {w} worker(s)")
         r = on_cluster(p, w)
         r["overhead_sweep"] = (r["run_s"] * w / r["cases"]) / (base["sim_ms"] * 1e-3) - 1.0
+        r["engine_share"] = 1.0 - r["compute_s"] / (r["run_s"] * w)
+        r["load_average"] = os.getloadavg()[0]
         rows.append(r)
     by = {r["workers"]: r for r in rows}
     out: dict[str, Any] = {"machine": machine(), "cases": len(p.space), **base, "runs": rows}
@@ -161,8 +167,11 @@ def print_report(out: dict[str, Any], fmt: str, echo: Any) -> None:
          "(target <= 20 %)")
     for r in out["runs"]:
         echo(f"{r['workers']} worker(s): wall {r['wall_s']:.1f} s (cluster start "
-             f"{r['start_s']:.1f} s), {r['cases_per_s']:.0f} cases/s, overhead above "
-             f"simulate() {r['overhead_sweep'] * 100:.0f} %, {r['failed']} failed")
+             f"{r['start_s']:.1f} s), {r['cases_per_s']:.0f} cases/s, "
+             f"{r['compute_s'] / r['cases'] * 1e3:.2f} ms per case in the workers, engine "
+             f"share {r['engine_share'] * 100:.1f} % (target < 5 %), overhead above "
+             f"simulate() {r['overhead_sweep'] * 100:.0f} %, {r['failed']} failed; "
+             f"load average {r['load_average']:.1f}")
     if "speedup_2_over_1" in out:
         echo(f"2 workers / 1 worker: {out['speedup_2_over_1']:.2f}x (target >= 1.8x)")
     if "meets_wall_30s" in out:

@@ -88,12 +88,16 @@ def run(
 
 
 def _interrupted(sweep_file: Path, out: Path, total: int) -> None:
+    from hydrodrive.sweep.store import read_dataset, read_marker
+
+    if read_marker(out) is None:
+        typer.echo(f"interrupted before the sweep started: nothing was written to {out}",
+                   err=True)
+        return
     kept = 0
     try:
-        from hydrodrive.sweep.store import read_dataset
-
         kept = len(read_dataset(out))
-    except Exception:  # noqa: BLE001 - nothing finished yet, or no folder
+    except Exception:  # noqa: BLE001 - no chunk finished yet
         pass
     typer.echo(f"interrupted: {kept} of {total} cases are kept in {out}; resume with: "
                f"hydrodrive sweep {sweep_file} -o {out} --resume", err=True)

@@ -119,6 +119,9 @@ class Store:
         store = cls(out, schema, marker)
         try:
             store._lock()
+            if mode == "new" and read_marker(out) is not None:
+                raise ParameterError("output", str(out), "another sweep was written there "
+                                     "meanwhile; use --resume, --force or another -o")
             if mode == "replace":
                 store._clear()
             if mode in ("new", "replace"):

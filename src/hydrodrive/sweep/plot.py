@@ -89,14 +89,28 @@ def heatmap(df: Any, x: str, y: str, z: str, units: dict[str, str], ax: Any = No
     if ax is None:
         _, ax = plt.subplots(figsize=(6.4, 4.8), layout="constrained")
 
-    def edges(v: np.ndarray) -> np.ndarray:
+    def geometric(v: np.ndarray) -> bool:
+        """A log-spaced axis (a logspace range): cells and axis in log scale."""
+        if v.size < 3 or np.any(v <= 0):
+            return False
+        r = np.diff(np.log(v))
+        return bool(np.ptp(r) < 1e-6 * np.mean(r) and np.ptp(np.diff(v)) > 1e-6 * np.mean(v))
+
+    def edges(v: np.ndarray, log: bool) -> np.ndarray:
         if v.size == 1:
             return np.array([v[0] - 0.5, v[0] + 0.5]) if v[0] == 0 else v[0] * np.array(
                 [0.95, 1.05])
-        mid = 0.5 * (v[1:] + v[:-1])
-        return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+        w = np.log(v) if log else v
+        mid = 0.5 * (w[1:] + w[:-1])
+        e = np.concatenate([[2 * w[0] - mid[0]], mid, [2 * w[-1] - mid[-1]]])
+        return np.exp(e) if log else e
 
-    mesh = ax.pcolormesh(edges(xv) * xk, edges(yv) * yk, grid * zk, shading="flat")
+    xlog, ylog = geometric(xv), geometric(yv)
+    mesh = ax.pcolormesh(edges(xv, xlog) * xk, edges(yv, ylog) * yk, grid * zk, shading="flat")
+    if xlog:
+        ax.set_xscale("log")
+    if ylog:
+        ax.set_yscale("log")
     ax.figure.colorbar(mesh, ax=ax, label=_label(z, zu))
     ax.set_xlabel(_label(x, xu))
     ax.set_ylabel(_label(y, yu))

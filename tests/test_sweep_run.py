@@ -121,3 +121,12 @@ def test_unreachable_scheduler_is_quick():
         hd.sweep(POS, {"grid": {"command.kp": [100.0]}}, scheduler="tcp://127.0.0.1:9",
                  progress=False)
     assert time.perf_counter() - t0 < 10.0
+
+
+def test_existing_cluster_by_address(client, tmp_path):
+    """--scheduler / scheduler=: the same sweep on a running cluster, which stays up."""
+    space = {"grid": {"command.kp": ["300 V/m", "600 V/m"]}}
+    kw = dict(metrics=["final.x"], overrides=["simulation.t_end=0.2 s"], progress=False)
+    by_address = hd.sweep(POS, space, scheduler=client.scheduler.address, **kw)
+    _same(by_address, hd.sweep(POS, space, client=client, **kw))
+    assert client.submit(sum, [1, 2]).result() == 3  # not closed by the sweep

@@ -24,10 +24,10 @@ SLOW_SWEEP = f"""
 base = "{POS.as_posix()}"
 set = ["simulation.t_end=1.5 s", "simulation.rtol=1e-9"]
 metrics = ["overshoot", "final.x", "tracking_rms", "min_pressure"]
-chunk_size = 2
+chunk_size = 1
 
 [space.grid]
-command.kp = {{start = "200 V/m", stop = "1500 V/m", num = 30}}
+command.kp = {{start = "200 V/m", stop = "1500 V/m", num = 60}}
 supply.ps = ["60 bar", "100 bar"]
 """
 
@@ -100,7 +100,7 @@ def test_sigkill_then_resume_equals_uninterrupted(reference, tmp_path):
     assert 0 < len(partial) < len(ref)
     # a resume against a changed sweep file is refused, and touches nothing
     changed = tmp_path / "changed.toml"
-    changed.write_text(SLOW_SWEEP.replace("num = 30", "num = 31"))
+    changed.write_text(SLOW_SWEEP.replace("num = 60", "num = 61"))
     before = sorted(os.listdir(out))
     r = cli("sweep", changed, "-o", out, "--resume", "-q")
     assert r.returncode == 2 and "sweep definition changed" in r.stderr

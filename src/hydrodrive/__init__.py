@@ -34,6 +34,7 @@ _LAZY = {
     "natural_frequency": "hydrodrive.linear",
     "frequency_response": "hydrodrive.linear",
     "loop_margins": "hydrodrive.linear",
+    "sweep": "hydrodrive.sweep",
 }
 
 __all__ = sorted([*_LAZY, "__version__"])

@@ -15,11 +15,22 @@ from hydrodrive.errors import ParameterError
 EPS = 1e-9  # offset of t_ref from a jump, far larger than the rounding of 2 f t
 
 
+def kernel(sig, t, t_ref=None):
+    """The compiled kernel ``signal_value`` point by point over ``t`` (and ``t_ref``)."""
+    ta = np.asarray(t, dtype=np.float64)
+    tr = ta if t_ref is None else np.asarray(t_ref, dtype=np.float64)
+    ta, tr = np.broadcast_arrays(ta, tr)
+    terms, table = sig.pack()
+    pairs = zip(ta.ravel(), tr.ravel(), strict=True)
+    out = [c.signal_value(float(a), float(b), terms, table) for a, b in pairs]
+    return np.array(out).reshape(ta.shape)
+
+
 def both(sig, t, t_ref=None):
-    """Python and compiled value at one time; asserts they agree."""
+    """numpy, evaluate() and compiled value at one time; asserts they agree."""
     py = sig(t, t_ref)
-    jit = float(c.evaluate(sig, t, t_ref))
-    assert py == pytest.approx(jit, rel=1e-12, abs=1e-12)
+    assert float(c.evaluate(sig, t, t_ref)) == py
+    assert py == pytest.approx(float(kernel(sig, t, t_ref)), rel=1e-12, abs=1e-12)
     return py
 
 
@@ -118,6 +129,7 @@ def test_table_interpolation_and_hold():
     expected = [0.0, 0.0, 1.0, 2.0, 0.0, -2.0, -2.0]
     np.testing.assert_allclose(s(t), expected)
     np.testing.assert_allclose(c.evaluate(s, t), expected)
+    np.testing.assert_allclose(kernel(s, t), expected)
     np.testing.assert_allclose(s(t), np.interp(t, s.t, s.values))
     # slope sides at the knot t = 2
     assert both(s, 2.5, t_ref=1.9) == pytest.approx(3.0)
@@ -135,6 +147,7 @@ def test_table_many_knots_binary_search():
     s = c.table(tk, vk)
     t = np.linspace(-0.1, 1.1, 777)
     np.testing.assert_allclose(c.evaluate(s, t), np.interp(t, tk, vk), atol=1e-14)
+    np.testing.assert_allclose(kernel(s, t), np.interp(t, tk, vk), atol=1e-14)
 
 
 def test_table_is_immutable_and_compares_by_value():
@@ -283,7 +296,7 @@ def test_python_and_compiled_agree(sig, ts, shift):
     for t_ref in (None, t + shift):
         # scale of the terms, so that cancelling terms do not make the tolerance vanish
         bound = 1.0 + sum(np.abs(term(t, t_ref)) for term in sig.terms)
-        jit = c.evaluate(sig, t, t_ref)
+        jit = kernel(sig, t, t_ref)
         np.testing.assert_array_less(np.abs(jit - sig(t, t_ref)), 1e-11 * bound)
 
 

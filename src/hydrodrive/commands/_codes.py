@@ -1,17 +1,20 @@
-"""Kind codes and sizes of the packed command layout (see ``_kernels`` for the layout).
+"""Kind codes and sizes of the packed command layout (docs/commands.md, "Packing").
 
-Kept apart from the numba kernels so that building and validating commands (scenario files,
+The kind codes come from the signal table :data:`hydrodrive.commands.kinds.KINDS`. Kept apart
+from the numba kernels so that building and validating commands (scenario files,
 ``hydrodrive check``) does not import numba.
 """
 
-KIND_CONSTANT = 0
-KIND_STEP = 1
-KIND_SQUARE = 2
-KIND_SAWTOOTH = 3
-KIND_TRIANGLE = 4
-KIND_SINE = 5
-KIND_RAMP = 6
-KIND_TABLE = 7
+from hydrodrive.commands.kinds import BY_NAME
+
+KIND_CONSTANT = BY_NAME["constant"].code
+KIND_STEP = BY_NAME["step"].code
+KIND_SQUARE = BY_NAME["square"].code
+KIND_SAWTOOTH = BY_NAME["sawtooth"].code
+KIND_TRIANGLE = BY_NAME["triangle"].code
+KIND_SINE = BY_NAME["sine"].code
+KIND_RAMP = BY_NAME["ramp"].code
+KIND_TABLE = BY_NAME["table"].code
 
 MODE_OPEN_LOOP = 0
 MODE_POSITION = 1

@@ -1,28 +1,11 @@
-"""Compiled evaluation of packed commands: the two numba kernels and the packing layout.
+"""Compiled evaluation of packed commands: the two numba kernels.
 
-Packed layout
--------------
-``terms``: float64 array, shape (n_terms, 8), one row per term of a (flattened) sum::
-
-    column 0    kind code (``KIND_*`` below)
-    column 1    gain (scale factor from ``*`` / ``-``; 1.0 for an unscaled term)
-    columns 2-7 p1 .. p6, the term's parameters (unused ones are 0.0)
-
-    kind            p1          p2          p3       p4      value (before gain)
-    KIND_CONSTANT   level       -           -        -       level
-    KIND_STEP       level       t0 [s]      -        -       level if t >= t0 else 0
-    KIND_SQUARE     amplitude   freq [Hz]   offset   -       offset +/- amplitude
-    KIND_SAWTOOTH   amplitude   freq [Hz]   offset   -       offset + amplitude (2 frac(f t) - 1)
-    KIND_TRIANGLE   amplitude   freq [Hz]   offset   -       offset + triangle (-amplitude at 0)
-    KIND_SINE       amplitude   freq [Hz]   offset   phase   offset + amplitude sin(2 pi f t + p4)
-    KIND_RAMP       slope       t0 [s]      -        -       slope (t - t0) if t >= t0 else 0
-    KIND_TABLE      start row   row count   -        -       piecewise linear over ``table`` rows
-
-``table``: float64 array, shape (m, 2), columns (time [s], value), the knots of every table
-term concatenated; a table term reads rows ``start .. start + count - 1``.
-
-``ctrl``: float64 array, shape (5,): ``[mode, kp, ki, u_min, u_max]`` with mode
-``MODE_OPEN_LOOP`` (0), ``MODE_POSITION`` (1) or ``MODE_VELOCITY`` (2).
+The packed layout (``terms`` rows ``[kind, gain, p1 .. p6]``, the concatenated ``table``
+knots, the ``ctrl`` array) is described in docs/commands.md, "Packing for the compiled loop".
+The value of every kind is its formula in the signal table :mod:`hydrodrive.commands.kinds`,
+compiled here on scalars: the numpy evaluation ``signal(t, t_ref)`` runs the same source on
+arrays, so both give the same numbers. ``kinds.where`` (``numpy.where`` in numpy) is compiled
+as a scalar select.
 
 Left and right limits
 ---------------------
@@ -30,17 +13,17 @@ Every piecewise term picks its *piece* (which half period, which period, whether
 has happened, which table segment) from ``t_ref`` and evaluates that piece's formula at
 ``t``. The integrator passes the midpoint of the current restart segment as ``t_ref``, so at
 the segment's end it sees the value from before the jump and at its start the value after
-it (SPEC section 8, pitfall 1). With ``t_ref = t`` this is the ordinary right-continuous
-signal.
+it (docs/commands.md, "Packing for the compiled loop"). With ``t_ref = t`` this is the
+ordinary right-continuous signal.
 """
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
+from numba.extending import overload
 
+from hydrodrive.commands import kinds
 from hydrodrive.commands._codes import (  # noqa: E402  (compile-time constants)
     CTRL_SIZE,
     KIND_CONSTANT,
@@ -64,6 +47,28 @@ __all__ = [
 ]
 
 
+@overload(kinds.where)
+def _where_scalar(condition, if_true, if_false):
+    """Compiled ``kinds.where``: a scalar select (both values are computed, one is kept)."""
+
+    def select(condition, if_true, if_false):
+        return if_true if condition else if_false
+
+    return select
+
+
+# the formulas of the signal table, compiled on scalars and inlined into the kernel
+_inline = numba.njit(inline="always")
+_constant = _inline(kinds.constant_value)
+_step = _inline(kinds.step_value)
+_square = _inline(kinds.square_value)
+_sawtooth = _inline(kinds.sawtooth_value)
+_triangle = _inline(kinds.triangle_value)
+_sine = _inline(kinds.sine_value)
+_ramp = _inline(kinds.ramp_value)
+_table = _inline(kinds.table_value)
+
+
 @numba.njit(cache=True, inline="always")
 def signal_value(t: float, t_ref: float, terms: np.ndarray, table: np.ndarray) -> float:
     """Value of a packed signal at time ``t`` [s], pieces chosen from ``t_ref`` [s].
@@ -76,7 +81,7 @@ def signal_value(t: float, t_ref: float, terms: np.ndarray, table: np.ndarray) -
         Time that selects the piece of every piecewise term [s]; the midpoint of the current
         restart segment inside the integrator, or ``t`` for the right-continuous signal.
     terms : numpy.ndarray
-        float64, shape (n_terms, 8): kind, gain, p1 .. p6 (see the module docstring).
+        float64, shape (n_terms, 8): kind, gain, p1 .. p6 (docs/commands.md, "Packing").
     table : numpy.ndarray
         float64, shape (m, 2): concatenated table knots (time [s], value).
 
@@ -88,55 +93,32 @@ def signal_value(t: float, t_ref: float, terms: np.ndarray, table: np.ndarray) -
     total = 0.0
     for i in range(terms.shape[0]):
         kind = int(terms[i, 0])
-        gain = terms[i, 1]
         p1 = terms[i, 2]
         p2 = terms[i, 3]
         p3 = terms[i, 4]
+        p4 = terms[i, 5]
         if kind == KIND_CONSTANT:
-            v = p1
+            v = _constant(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_STEP:
-            v = p1 if t_ref >= p2 else 0.0
+            v = _step(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_SQUARE:
-            k = math.floor(2.0 * p2 * t_ref)
-            v = p3 + (p1 if k % 2 == 0 else -p1)
+            v = _square(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_SAWTOOTH:
-            n = math.floor(p2 * t_ref)
-            v = p3 + p1 * (2.0 * (p2 * t - n) - 1.0)
+            v = _sawtooth(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_TRIANGLE:
-            k = math.floor(2.0 * p2 * t_ref)
-            s = 2.0 * p2 * t - k
-            if k % 2 == 0:
-                v = p3 + p1 * (2.0 * s - 1.0)
-            else:
-                v = p3 + p1 * (1.0 - 2.0 * s)
+            v = _triangle(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_SINE:
-            v = p3 + p1 * math.sin(2.0 * math.pi * p2 * t + terms[i, 5])
+            v = _sine(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_RAMP:
-            v = p1 * (t - p2) if t_ref >= p2 else 0.0
+            v = _ramp(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_TABLE:
-            # piecewise linear over rows start .. last; holds the end values outside
+            # p1: first row of this term's knots in `table`, p2: their count
             start = int(p1)
-            last = start + int(p2) - 1
-            if t_ref < table[start, 0]:
-                v = table[start, 1]
-            elif t_ref >= table[last, 0]:
-                v = table[last, 1]
-            else:
-                # binary search: table[lo, 0] <= t_ref < table[lo + 1, 0]
-                lo = start
-                hi = last
-                while hi - lo > 1:
-                    mid = (lo + hi) // 2
-                    if table[mid, 0] <= t_ref:
-                        lo = mid
-                    else:
-                        hi = mid
-                t0 = table[lo, 0]
-                v0 = table[lo, 1]
-                v = v0 + (table[hi, 1] - v0) * (t - t0) / (table[hi, 0] - t0)
+            stop = start + int(p2)
+            v = _table(t, t_ref, table[start:stop, 0], table[start:stop, 1])
         else:
             raise ValueError("unknown command term kind")
-        total += gain * v
+        total += terms[i, 1] * v
     return total
 
 

@@ -213,7 +213,10 @@ def breakpoints(command: Signal | Controller | float, t_end: float) -> np.ndarra
 
 
 def evaluate(command: Signal | Controller | float, t: Any, t_ref: Any = None) -> np.ndarray:
-    """Evaluate a signal (or a controller's reference) with the compiled kernel.
+    """Evaluate a signal (or a controller's reference) over an array, vectorised in numpy.
+
+    The formulas are those the compiled kernel :func:`signal_value` runs (the signal table,
+    :mod:`hydrodrive.commands.kinds`), so both give the same numbers.
 
     Parameters
     ----------
@@ -229,17 +232,16 @@ def evaluate(command: Signal | Controller | float, t: Any, t_ref: Any = None) ->
     -------
     numpy.ndarray
         float64 values, the broadcast shape of ``t`` and ``t_ref``.
+
+    Examples
+    --------
+    >>> from hydrodrive import commands as c
+    >>> c.evaluate(c.square(2.0, 1.0) + c.step(0.5, t0=0.25), [0.0, 0.3, 0.6])
+    array([ 2. ,  2.5, -1.5])
     """
-    packed = pack(command)
-    ta = np.asarray(t, dtype=np.float64)
-    tr = ta if t_ref is None else np.asarray(t_ref, dtype=np.float64)
-    ta, tr = np.broadcast_arrays(ta, tr)
-    flat_t, flat_r = ta.ravel(), tr.ravel()
-    out = np.empty(flat_t.shape, dtype=np.float64)
-    terms, table = packed.terms, packed.table
-    for i in range(flat_t.size):
-        out[i] = _kernels().signal_value(float(flat_t[i]), float(flat_r[i]), terms, table)
-    return out.reshape(ta.shape)
+    signal = command.reference if isinstance(command, Controller) else as_signal(
+        command, "command")
+    return np.asarray(signal(t, t_ref), dtype=np.float64)
 
 
 def tracking(

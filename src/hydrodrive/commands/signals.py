@@ -6,38 +6,35 @@ reference [m], [m/s] of a controller. Signals add (``+``, ``-``) and scale by a 
 numpy; ``signal.pack()`` gives the ``(terms, table)`` arrays read by
 :func:`hydrodrive.commands.signal_value`; ``signal.breakpoints(t_end)`` lists the times
 where the value or the slope jumps, where the integrator must restart.
+
+The primitive signal classes (:class:`Constant`, :class:`Step`, :class:`Square`, ...) and
+their factories are made from the signal table :data:`hydrodrive.commands.kinds.KINDS`: its
+parameters (fields, checks, docs), formula (numpy evaluation), kind code (packing) and
+breakpoints.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import inspect
 import math
 import numbers
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
 from hydrodrive.commands import _codes as k
+from hydrodrive.commands._check import real as _real
+from hydrodrive.commands.kinds import BY_NAME, LEVEL, RATE, Kind
 from hydrodrive.errors import ParameterError
 
 _EMPTY = np.empty(0, dtype=np.float64)
 
 
-def _real(field: str, value: object, unit: str = "", *, positive: bool = False) -> float:
-    """``value`` as a finite float, else ParameterError naming ``field``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(field, value, "must be a real number", unit)
-    x = float(value)
-    if not math.isfinite(x):
-        raise ParameterError(field, value, "must be finite", unit)
-    if positive and not x > 0.0:
-        raise ParameterError(field, value, "must be > 0", unit)
-    return x
-
-
 def _times(t_end: float) -> float:
-    return _real("t_end", t_end, "s", positive=True)
+    return _real("t_end", t_end, "s", gt=0.0)
 
 
 def _grid(period: float, t_end: float) -> np.ndarray:
@@ -234,161 +231,92 @@ class Sum(Signal):
             yield from term._leaves()
 
 
-# -- primitives -----------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Constant(Signal):
-    """``level`` for all t."""
+# -- primitives: made from the signal table ---------------------------------------------------
+class _Primitive(Signal):
+    """A primitive signal of one kind of the signal table (``_kind``), fields its parameters."""
 
-    level: float
-
-    def __post_init__(self) -> None:
-        _set(self, level=_real("constant.level", self.level))
-
-    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
-        return np.full(t.shape, self.level)
-
-    def _row(self, table_start: int) -> tuple[list[float], None]:
-        return [k.KIND_CONSTANT, self.level], None
-
-
-@dataclass(frozen=True)
-class Step(Signal):
-    """0 before ``t0``, ``level`` from ``t0`` on (right-continuous)."""
-
-    level: float
-    t0: float = 0.0
+    _kind: ClassVar[Kind]
 
     def __post_init__(self) -> None:
-        _set(self, level=_real("step.level", self.level), t0=_real("step.t0", self.t0, "s"))
+        kind = self._kind
+        for p in kind.params:
+            unit = "" if p.unit in (LEVEL, RATE) else p.unit
+            value = _real(f"{kind.name}.{p.name}", getattr(self, p.name), unit, gt=p.gt, ge=p.ge)
+            object.__setattr__(self, p.name, value)
 
-    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
-        return np.where(t_ref >= self.t0, self.level, 0.0)
+    def _params(self) -> list[float]:
+        return [getattr(self, p.name) for p in self._kind.params]
 
-    def _row(self, table_start: int) -> tuple[list[float], None]:
-        return [k.KIND_STEP, self.level, self.t0], None
+    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> Any:
+        p = self._params() + [0.0] * (4 - len(self._kind.params))
+        return self._kind.value(t, t_ref, *p)
+
+    def _row(self, table_start: int) -> tuple[list[float], np.ndarray | None]:
+        return [self._kind.code, *self._params()], None
 
     def _own_breakpoints(self, t_end: float) -> np.ndarray:
-        return np.array([self.t0])
+        kind = self._kind
+        if kind.jump_at:
+            return np.array([getattr(self, kind.jump_at)])
+        if kind.jump_every:
+            return _grid(kind.jump_every / getattr(self, "frequency"), t_end)  # noqa: B009
+        if kind.knots:  # every knot: interior ones and the ends, where the hold starts
+            return np.array(getattr(self, kind.params[0].name))
+        return _EMPTY
 
 
-@dataclass(frozen=True)
-class _Wave(Signal):
-    """A periodic wave ``offset + amplitude * shape`` with jumps (of value or slope) every
-    ``_jump_every`` of a period; subclasses set the name, the kind code and the shape."""
-
-    amplitude: float
-    frequency: float
-    offset: float = 0.0
-
-    _label: ClassVar[str] = ""
-    _kind: ClassVar[int] = -1
-    _jump_every: ClassVar[float] = 1.0  # [periods]
-
-    def __post_init__(self) -> None:
-        name = self._label
-        _set(
-            self,
-            amplitude=_real(f"{name}.amplitude", self.amplitude),
-            frequency=_real(f"{name}.frequency", self.frequency, "Hz", positive=True),
-            offset=_real(f"{name}.offset", self.offset),
-        )
-
-    def _row(self, table_start: int) -> tuple[list[float], None]:
-        return [self._kind, self.amplitude, self.frequency, self.offset], None
-
-    def _own_breakpoints(self, t_end: float) -> np.ndarray:
-        return _grid(self._jump_every / self.frequency, t_end)
+def _primitive(cls_name: str) -> type[_Primitive]:
+    """The frozen dataclass of the kind named ``cls_name.lower()``: fields, doc from the table."""
+    kind = BY_NAME[cls_name.lower()]
+    fields = [(p.name, float) if p.default is None
+              else (p.name, float, dataclasses.field(default=p.default)) for p in kind.params]
+    doc = _rst(kind.value_doc)
+    cls = dataclasses.make_dataclass(cls_name, fields, bases=(_Primitive,), frozen=True,
+                                     namespace={"_kind": kind, "__doc__": doc[0].upper() + doc[1:]})
+    cls.__module__ = __name__
+    return cls
 
 
-@dataclass(frozen=True)
-class Square(_Wave):
-    """``offset + amplitude`` on the first half of each period, ``offset - amplitude`` after."""
-
-    _label: ClassVar[str] = "square"
-    _kind: ClassVar[int] = k.KIND_SQUARE
-    _jump_every: ClassVar[float] = 0.5
-
-    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
-        half = np.floor(2.0 * self.frequency * t_ref)
-        return self.offset + np.where(half % 2 == 0, self.amplitude, -self.amplitude)
+def _rst(markdown: str) -> str:
+    """A docs-table cell as a docstring sentence (``code`` literals, final full stop)."""
+    return markdown.replace("`", "``") + "."
 
 
-@dataclass(frozen=True)
-class Sawtooth(_Wave):
-    """Rises linearly from ``-amplitude`` to ``+amplitude`` over each period, then jumps back."""
+def _factory(cls: type[_Primitive]) -> Callable[..., Any]:
+    """The factory function of a kind: ``cls(*args)``, its docstring from the table."""
+    kind = cls._kind
 
-    _label: ClassVar[str] = "sawtooth"
-    _kind: ClassVar[int] = k.KIND_SAWTOOTH
-    _jump_every: ClassVar[float] = 1.0
+    def make(*args: Any, **kwargs: Any) -> Any:
+        return cls(*args, **kwargs)
 
-    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
-        f = self.frequency
-        n = np.floor(f * t_ref)
-        return self.offset + self.amplitude * (2.0 * (f * t - n) - 1.0)
-
-
-@dataclass(frozen=True)
-class Triangle(_Wave):
-    """Continuous triangle: ``-amplitude`` at t = 0, ``+amplitude`` at half period, back."""
-
-    _label: ClassVar[str] = "triangle"
-    _kind: ClassVar[int] = k.KIND_TRIANGLE
-    _jump_every: ClassVar[float] = 0.5
-
-    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
-        half = np.floor(2.0 * self.frequency * t_ref)
-        s = 2.0 * self.frequency * t - half
-        rising = self.amplitude * (2.0 * s - 1.0)
-        return self.offset + np.where(half % 2 == 0, rising, -rising)
+    lines = [f"{cls.__name__}: {_rst(kind.value_doc)}", "", "Parameters", "----------"]
+    for p in kind.params:
+        unit = {LEVEL: "the signal's unit, e.g. [V]", RATE: "e.g. [V/s]"}.get(p.unit,
+                                                                            f"[{p.unit}]")
+        kind_of = "array_like" if p.array else "float"
+        lines += [f"{p.name} : {kind_of}", f"    {p.doc} Unit: {unit}."]
+    lines += ["", "Returns", "-------", cls.__name__, f"    Breakpoints: {kind.jumps_doc}."]
+    make.__name__ = make.__qualname__ = kind.name
+    make.__module__ = __name__
+    make.__doc__ = "\n".join(lines)
+    make.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+        [inspect.Parameter(p.name, inspect.Parameter.POSITIONAL_OR_KEYWORD,
+                           default=inspect.Parameter.empty if p.default is None else p.default)
+         for p in kind.params], return_annotation=cls.__name__)
+    return make
 
 
-@dataclass(frozen=True)
-class Sine(Signal):
-    """``offset + amplitude * sin(2 pi frequency t + phase)``."""
-
-    amplitude: float
-    frequency: float
-    offset: float = 0.0
-    phase: float = 0.0
-
-    def __post_init__(self) -> None:
-        _set(
-            self,
-            amplitude=_real("sine.amplitude", self.amplitude),
-            frequency=_real("sine.frequency", self.frequency, "Hz", positive=True),
-            offset=_real("sine.offset", self.offset),
-            phase=_real("sine.phase", self.phase, "rad"),
-        )
-
-    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
-        return self.offset + self.amplitude * np.sin(2.0 * np.pi * self.frequency * t + self.phase)
-
-    def _row(self, table_start: int) -> tuple[list[float], None]:
-        return [k.KIND_SINE, self.amplitude, self.frequency, self.offset, self.phase], None
-
-
-@dataclass(frozen=True)
-class Ramp(Signal):
-    """0 before ``t0``, ``slope * (t - t0)`` after (continuous; the slope jumps at t0)."""
-
-    slope: float
-    t0: float = 0.0
-
-    def __post_init__(self) -> None:
-        _set(self, slope=_real("ramp.slope", self.slope), t0=_real("ramp.t0", self.t0, "s"))
-
-    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
-        return np.where(t_ref >= self.t0, self.slope * (t - self.t0), 0.0)
-
-    def _row(self, table_start: int) -> tuple[list[float], None]:
-        return [k.KIND_RAMP, self.slope, self.t0], None
-
-    def _own_breakpoints(self, t_end: float) -> np.ndarray:
-        return np.array([self.t0])
+Constant = _primitive("Constant")
+Step = _primitive("Step")
+Square = _primitive("Square")
+Sawtooth = _primitive("Sawtooth")
+Triangle = _primitive("Triangle")
+Sine = _primitive("Sine")
+Ramp = _primitive("Ramp")
 
 
 @dataclass(frozen=True, eq=False)
-class Table(Signal):
+class Table(_Primitive):
     """Piecewise-linear interpolation of knots ``(t, values)``, holding the end values outside.
 
     ``t`` [s] strictly increasing, at least 2 knots, all finite. The knots are stored as
@@ -397,6 +325,8 @@ class Table(Signal):
 
     t: np.ndarray
     values: np.ndarray
+
+    _kind: ClassVar[Kind] = BY_NAME["table"]
 
     def __post_init__(self) -> None:
         t = _knots("table.t", self.t)
@@ -433,22 +363,13 @@ class Table(Signal):
 
         return table_from_csv(path, time_column=time_column, value_column=value_column)
 
-    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
-        tk, vk = self.t, self.values
-        # segment index from t_ref: tk[i] <= t_ref < tk[i + 1]; clipped for the formula
-        i = np.clip(np.searchsorted(tk, t_ref, side="right") - 1, 0, tk.size - 2)
-        # same operation order as the compiled kernel, so both round alike
-        inner = vk[i] + (vk[i + 1] - vk[i]) * (t - tk[i]) / (tk[i + 1] - tk[i])
-        return np.where(t_ref < tk[0], vk[0], np.where(t_ref >= tk[-1], vk[-1], inner))
+    def _value(self, t: np.ndarray, t_ref: np.ndarray) -> Any:
+        return self._kind.value(t, t_ref, self.t, self.values)
 
     def _row(self, table_start: int) -> tuple[list[float], np.ndarray]:
         return [k.KIND_TABLE, float(table_start), float(self.t.size)], np.column_stack(
             (self.t, self.values)
         )
-
-    def _own_breakpoints(self, t_end: float) -> np.ndarray:
-        # every knot: interior knots are slope jumps, and so are the end knots (hold -> slope)
-        return np.array(self.t)
 
 
 def _knots(field: str, values: Any) -> np.ndarray:
@@ -465,69 +386,15 @@ def _knots(field: str, values: Any) -> np.ndarray:
     return a
 
 
-# -- factories ----------------------------------------------------------------------------------
-def constant(level: float) -> Constant:
-    """Constant signal ``level`` (e.g. [V])."""
-    return Constant(level)
-
-
-def step(level: float, t0: float = 0.0) -> Step:
-    """Step from 0 to ``level`` at ``t0`` [s] (right-continuous: ``level`` at t = t0)."""
-    return Step(level, t0)
-
-
-def square(amplitude: float, frequency: float, offset: float = 0.0) -> Square:
-    """Square wave: ``offset + amplitude`` for the first half period from t = 0, then minus.
-
-    Parameters
-    ----------
-    amplitude : float
-        Half the peak-to-peak value (e.g. [V]); negative flips the wave.
-    frequency : float
-        [Hz], > 0. The value jumps every half period ``1/(2 frequency)``.
-    offset : float
-        Mean value.
-    """
-    return Square(amplitude, frequency, offset)
-
-
-def sawtooth(amplitude: float, frequency: float, offset: float = 0.0) -> Sawtooth:
-    """Sawtooth: rises from ``offset - amplitude`` to ``offset + amplitude`` every period.
-
-    ``frequency`` [Hz] > 0; the value jumps back at every period ``1/frequency``.
-    """
-    return Sawtooth(amplitude, frequency, offset)
-
-
-def triangle(amplitude: float, frequency: float, offset: float = 0.0) -> Triangle:
-    """Triangle: ``offset - amplitude`` at t = 0, rising to ``offset + amplitude`` at half
-    period and falling back. Continuous; the slope jumps every half period. ``frequency`` [Hz].
-    """
-    return Triangle(amplitude, frequency, offset)
-
-
-def sine(amplitude: float, frequency: float, offset: float = 0.0, phase: float = 0.0) -> Sine:
-    """Sine ``offset + amplitude sin(2 pi frequency t + phase)``; ``frequency`` [Hz] > 0,
-    ``phase`` [rad]. Smooth: no breakpoints."""
-    return Sine(amplitude, frequency, offset, phase)
-
-
-def ramp(slope: float, t0: float = 0.0) -> Ramp:
-    """Ramp: 0 before ``t0`` [s], ``slope * (t - t0)`` after (``slope`` e.g. [V/s])."""
-    return Ramp(slope, t0)
-
-
-def table(t: Any, values: Any) -> Table:
-    """Piecewise-linear table through ``(t[i], values[i])``, holding the end values outside.
-
-    Parameters
-    ----------
-    t : array_like
-        Knot times [s], finite, strictly increasing, at least 2.
-    values : array_like
-        Values at the knots (e.g. [V]), finite, same length as ``t``.
-    """
-    return Table(t, values)
+# -- factories: one per kind, arguments and docs from the signal table -------------------------
+constant = _factory(Constant)
+step = _factory(Step)
+square = _factory(Square)
+sawtooth = _factory(Sawtooth)
+triangle = _factory(Triangle)
+sine = _factory(Sine)
+ramp = _factory(Ramp)
+table = _factory(Table)
 
 
 def as_signal(value: Signal | float, field: str = "signal") -> Signal:

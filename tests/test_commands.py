@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import inspect
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hydrodrive import commands as c
+from hydrodrive.commands import kinds
 from hydrodrive.errors import ParameterError
 
 EPS = 1e-9  # offset of t_ref from a jump, far larger than the rounding of 2 f t
@@ -515,3 +519,66 @@ def test_signals_are_frozen():
         s.amplitude = 2.0
     assert c.square(1, 1) == c.square(1.0, 1.0)
     assert isinstance(c.square(1, 1).amplitude, float)
+
+
+# -- the signal table: every kind is made from its one row -----------------------------------------
+def _example(kind):
+    """An instance of every kind of the signal table, parameters from their units."""
+    if kind.knots:
+        return getattr(c, kind.name)([0.0, 0.6, 1.3], [0.5, -1.0, 2.0])
+    value = {"Hz": 2.3, "rad": 0.4, "s": 0.3}
+    return getattr(c, kind.name)(*[value.get(p.unit, 1.3) for p in kind.params])
+
+
+@pytest.mark.parametrize("kind", kinds.KINDS, ids=lambda k: k.name)
+def test_every_kind_of_the_table_is_built_packed_and_compiled(kind):
+    sig = _example(kind)
+    assert type(sig).__name__.lower() == kind.name
+    assert getattr(c, f"KIND_{kind.name.upper()}") == kind.code
+    assert sig.pack()[0][0, 0] == kind.code
+    factory = inspect.signature(getattr(c, kind.name))
+    assert [p.name for p in kind.params] == list(factory.parameters)
+    t = np.linspace(-0.5, 2.5, 301)
+    for t_ref in (t, t - 0.01, t + 0.01):
+        np.testing.assert_array_equal(kernel(sig, t, t_ref), sig(t, t_ref))
+
+
+@pytest.mark.parametrize("kind", [k for k in kinds.KINDS if not k.knots], ids=lambda k: k.name)
+def test_every_kind_checks_its_parameters_from_the_table(kind):
+    args = [1.0] * len(kind.params)
+    for i, p in enumerate(kind.params):
+        bad = list(args)
+        bad[i] = math.nan
+        with pytest.raises(ParameterError, match="must be finite") as info:
+            getattr(c, kind.name)(*bad)
+        assert info.value.field == f"{kind.name}.{p.name}"
+        if p.gt is not None:
+            bad[i] = p.gt
+            with pytest.raises(ParameterError, match=f"must be > {p.gt:g}"):
+                getattr(c, kind.name)(*bad)
+
+
+def test_describe_is_plain_data_for_the_schema():
+    described = kinds.describe()
+    assert [d["name"] for d in described] == [k.name for k in kinds.KINDS]
+    assert json.loads(json.dumps(described)) == described
+    freq = next(p for p in described[c.KIND_SINE]["params"] if p["name"] == "frequency")
+    assert freq["unit"] == "Hz" and freq["gt"] == 0.0 and freq["default"] is None
+    assert {p["unit"] for d in described for p in d["params"]} == {
+        "level", "level/s", "s", "Hz", "rad"}
+
+
+def _generated_section(text, begin):
+    a = text.index(f"<!-- begin {begin}")
+    a = text.index("-->", a) + 3
+    b = text.index(f"<!-- end {begin}", a)
+    return "\n".join(line.strip() for line in text[a:b].strip().splitlines())
+
+
+def test_docs_signal_tables_are_generated_from_the_table():
+    text = (Path(__file__).parents[1] / "docs" / "commands.md").read_text(encoding="utf-8")
+    signals, packed = kinds.markdown()
+    assert _generated_section(text, "signal table") == signals.strip(), (
+        "docs/commands.md signal table is stale; paste hydrodrive.commands.kinds.markdown()[0]")
+    assert _generated_section(text, "packed kinds") == packed.strip(), (
+        "docs/commands.md packed kinds table is stale; paste kinds.markdown()[1], indented")

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba.extending import overload
+from numba.extending import overload, register_jitable
 
 from hydrodrive.commands import kinds
 from hydrodrive.commands._codes import (  # noqa: E402  (compile-time constants)
@@ -58,15 +58,9 @@ def _where_scalar(condition, if_true, if_false):
 
 
 # the formulas of the signal table, compiled on scalars and inlined into the kernel
-_inline = numba.njit(inline="always")
-_constant = _inline(kinds.constant_value)
-_step = _inline(kinds.step_value)
-_square = _inline(kinds.square_value)
-_sawtooth = _inline(kinds.sawtooth_value)
-_triangle = _inline(kinds.triangle_value)
-_sine = _inline(kinds.sine_value)
-_ramp = _inline(kinds.ramp_value)
-_table = _inline(kinds.table_value)
+# (register_jitable costs ~0.05 ms a function at import, a dispatcher ~0.5 ms)
+for _kind in kinds.KINDS:
+    register_jitable(inline="always")(_kind.value)
 
 
 @numba.njit(cache=True, inline="always")
@@ -98,24 +92,24 @@ def signal_value(t: float, t_ref: float, terms: np.ndarray, table: np.ndarray) -
         p3 = terms[i, 4]
         p4 = terms[i, 5]
         if kind == KIND_CONSTANT:
-            v = _constant(t, t_ref, p1, p2, p3, p4)
+            v = kinds.constant_value(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_STEP:
-            v = _step(t, t_ref, p1, p2, p3, p4)
+            v = kinds.step_value(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_SQUARE:
-            v = _square(t, t_ref, p1, p2, p3, p4)
+            v = kinds.square_value(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_SAWTOOTH:
-            v = _sawtooth(t, t_ref, p1, p2, p3, p4)
+            v = kinds.sawtooth_value(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_TRIANGLE:
-            v = _triangle(t, t_ref, p1, p2, p3, p4)
+            v = kinds.triangle_value(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_SINE:
-            v = _sine(t, t_ref, p1, p2, p3, p4)
+            v = kinds.sine_value(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_RAMP:
-            v = _ramp(t, t_ref, p1, p2, p3, p4)
+            v = kinds.ramp_value(t, t_ref, p1, p2, p3, p4)
         elif kind == KIND_TABLE:
             # p1: first row of this term's knots in `table`, p2: their count
             start = int(p1)
             stop = start + int(p2)
-            v = _table(t, t_ref, table[start:stop, 0], table[start:stop, 1])
+            v = kinds.table_value(t, t_ref, table[start:stop, 0], table[start:stop, 1])
         else:
             raise ValueError("unknown command term kind")
         total += terms[i, 1] * v

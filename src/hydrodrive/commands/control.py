@@ -8,12 +8,12 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hydrodrive.commands import _codes as k
-from hydrodrive.commands.signals import Signal, _real, as_signal
+from hydrodrive.commands._check import real
+from hydrodrive.commands.signals import Signal, as_signal
 from hydrodrive.errors import ParameterError
 
 _MODES = {"position": k.MODE_POSITION, "velocity": k.MODE_VELOCITY}
 _UNITS = {"position": ("m", "V/m", "V/(m*s)"), "velocity": ("m/s", "V/(m/s)", "V/m")}
-
 
 
 def _kernels():
@@ -63,15 +63,11 @@ class Controller:
                 f"{self.mode}_control.reference", self.reference, "must be a Signal", ref_unit
             )
         name = f"{self.mode}_control"
-        kp = _real(f"{name}.kp", self.kp, kp_unit)
-        ki = _real(f"{name}.ki", self.ki, ki_unit)
-        if kp < 0.0:
-            raise ParameterError(f"{name}.kp", self.kp, "must be >= 0", kp_unit)
-        if ki < 0.0:
-            raise ParameterError(f"{name}.ki", self.ki, "must be >= 0", ki_unit)
+        kp = real(f"{name}.kp", self.kp, kp_unit, ge=0.0)
+        ki = real(f"{name}.ki", self.ki, ki_unit, ge=0.0)
         if kp == 0.0 and ki == 0.0:
             raise ParameterError(f"{name}.kp", self.kp, "kp and ki must not both be 0", kp_unit)
-        u_max = _real(f"{name}.u_max", self.u_max, "V")
+        u_max = real(f"{name}.u_max", self.u_max, "V")
         if self.u_min is None:
             if not u_max > 0.0:
                 raise ParameterError(
@@ -79,7 +75,7 @@ class Controller:
                 )
             u_min = -u_max
         else:
-            u_min = _real(f"{name}.u_min", self.u_min, "V")
+            u_min = real(f"{name}.u_min", self.u_min, "V")
             if not u_min < u_max:
                 raise ParameterError(f"{name}.u_min", self.u_min, f"must be < u_max = {u_max}", "V")
         for field, value in (("kp", kp), ("ki", ki), ("u_max", u_max), ("u_min", u_min)):

@@ -26,7 +26,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from hydrodrive.commands import _codes as k
-from hydrodrive.commands._check import real as _real
+from hydrodrive.commands._check import real
 from hydrodrive.commands.kinds import BY_NAME, LEVEL, RATE, Kind
 from hydrodrive.errors import ParameterError
 
@@ -34,7 +34,7 @@ _EMPTY = np.empty(0, dtype=np.float64)
 
 
 def _times(t_end: float) -> float:
-    return _real("t_end", t_end, "s", gt=0.0)
+    return real("t_end", t_end, "s", gt=0.0)
 
 
 def _grid(period: float, t_end: float) -> np.ndarray:
@@ -86,7 +86,7 @@ class Signal:
     def __mul__(self, factor: object) -> Signal:
         if isinstance(factor, bool) or not isinstance(factor, numbers.Real):
             return NotImplemented
-        g = _real("gain", factor)
+        g = real("gain", factor)
         if isinstance(self, Sum):
             return Sum(tuple(g * term for term in self.terms))
         if isinstance(self, Scaled):
@@ -98,7 +98,7 @@ class Signal:
     def __truediv__(self, divisor: object) -> Signal:
         if isinstance(divisor, bool) or not isinstance(divisor, numbers.Real):
             return NotImplemented
-        d = _real("divisor", divisor)
+        d = real("divisor", divisor)
         if d == 0.0:
             raise ParameterError("divisor", divisor, "must be != 0")
         return self * (1.0 / d)
@@ -205,7 +205,7 @@ class Scaled(Signal):
     def __post_init__(self) -> None:
         if not isinstance(self.signal, Signal) or isinstance(self.signal, Sum | Scaled):
             raise ParameterError("Scaled.signal", self.signal, "must be a primitive Signal")
-        _set(self, gain=_real("Scaled.gain", self.gain))
+        _set(self, gain=real("Scaled.gain", self.gain))
 
     def _leaves(self) -> Iterator[tuple[float, Signal]]:
         yield self.gain, self.signal
@@ -241,7 +241,7 @@ class _Primitive(Signal):
         kind = self._kind
         for p in kind.params:
             unit = "" if p.unit in (LEVEL, RATE) else p.unit
-            value = _real(f"{kind.name}.{p.name}", getattr(self, p.name), unit, gt=p.gt, ge=p.ge)
+            value = real(f"{kind.name}.{p.name}", getattr(self, p.name), unit, gt=p.gt, ge=p.ge)
             object.__setattr__(self, p.name, value)
 
     def _params(self) -> list[float]:
@@ -401,4 +401,4 @@ def as_signal(value: Signal | float, field: str = "signal") -> Signal:
     """A Signal as it is, a real number as :func:`constant`; anything else is an error."""
     if isinstance(value, Signal):
         return value
-    return Constant(_real(field, value))
+    return Constant(real(field, value))

@@ -244,7 +244,7 @@ def test_unknown_kind_raises_in_kernel():
 
 
 def test_midpoint_t_ref_gives_left_and_right_limits_per_segment():
-    """The integrator's use: t_ref = midpoint of each restart segment (SPEC 8, pitfall 1)."""
+    """The integrator's use: t_ref = midpoint of each restart segment (docs/commands.md, "Packing")."""
     u = c.square(1.0, 2.0) + c.sawtooth(0.5, 1.0) + c.step(0.25, 0.3)
     t_end = 2.0
     edges = np.concatenate([[0.0], c.breakpoints(u, t_end), [t_end]])
@@ -582,3 +582,31 @@ def test_docs_signal_tables_are_generated_from_the_table():
         "docs/commands.md signal table is stale; paste hydrodrive.commands.kinds.markdown()[0]")
     assert _generated_section(text, "packed kinds") == packed.strip(), (
         "docs/commands.md packed kinds table is stale; paste kinds.markdown()[1], indented")
+
+
+# the scenario schema is still written by hand; until it is generated from kinds.describe(),
+# this checks that it agrees with the table. Known difference: scenario files reject t0 < 0,
+# the Python factories accept any finite t0 (a step or ramp that started before t = 0).
+SCHEMA_ONLY_BOUNDS = {("step", "t0"): 0.0, ("ramp", "t0"): 0.0}
+
+
+@pytest.mark.parametrize("unit", ["V", "m", "m/s", "N"])
+def test_scenario_schema_agrees_with_the_table(unit):
+    from hydrodrive.scenario import schema
+
+    models = schema.signal_types(unit)
+    assert set(schema.OPEN_LOOP_TYPES) == {k.name for k in kinds.KINDS}
+    resolve = {kinds.LEVEL: unit, kinds.RATE: schema.RATE_UNITS[unit]}
+    for kind in kinds.KINDS:
+        fields = models[kind.name].model_fields
+        for p in kind.params:
+            check = fields[p.name].metadata[0].func
+            assert check.unit == resolve.get(p.unit, p.unit), (kind.name, p.name)
+            if p.array:
+                continue
+            default = fields[p.name].default
+            assert (p.default is None) == fields[p.name].is_required(), (kind.name, p.name)
+            assert p.default is None or default == p.default, (kind.name, p.name)
+            assert check.gt == p.gt, (kind.name, p.name)
+            assert check.ge == SCHEMA_ONLY_BOUNDS.get((kind.name, p.name), p.ge), (kind.name,
+                                                                                   p.name)

@@ -12,8 +12,9 @@ Open loop, a command is a :class:`Signal` of time (the voltage [V]); closed loop
 
 For the compiled loop, :func:`pack` turns a command into plain float64 arrays
 ``(terms, table, ctrl)`` read by the two numba kernels :func:`signal_value` and
-:func:`controller_output`; the layout and the kind codes are documented in
-``hydrodrive.commands._kernels`` and ``docs/commands.md``.
+:func:`controller_output`; the layout and the kind codes are documented in docs/commands.md,
+"Packing for the compiled loop". Every signal kind is one row of the signal table
+:data:`hydrodrive.commands.kinds.KINDS` (parameters, formula, kind code, breakpoints, docs).
 """
 
 from __future__ import annotations

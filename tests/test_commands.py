@@ -244,7 +244,7 @@ def test_unknown_kind_raises_in_kernel():
 
 
 def test_midpoint_t_ref_gives_left_and_right_limits_per_segment():
-    """The integrator's use: t_ref = midpoint of each restart segment (docs/commands.md, "Packing")."""
+    """The integrator's use: t_ref = midpoint of each restart segment (docs/commands.md)."""
     u = c.square(1.0, 2.0) + c.sawtooth(0.5, 1.0) + c.step(0.25, 0.3)
     t_end = 2.0
     edges = np.concatenate([[0.0], c.breakpoints(u, t_end), [t_end]])

@@ -181,6 +181,7 @@ BY_NAME: dict[str, Kind] = {kind.name: kind for kind in KINDS}
 """The kinds by name."""
 
 assert [kind.code for kind in KINDS] == list(range(len(KINDS)))  # codes index the table
+assert all(len(kind.params) <= 4 for kind in KINDS)  # the kernel passes p1 .. p4
 
 
 def describe() -> list[dict[str, Any]]:

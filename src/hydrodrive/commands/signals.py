@@ -268,8 +268,11 @@ class _Primitive(Signal):
 def _primitive(cls_name: str) -> type[_Primitive]:
     """The frozen dataclass of the kind named ``cls_name.lower()``: fields, doc from the table."""
     kind = BY_NAME[cls_name.lower()]
-    fields = [(p.name, float) if p.default is None
-              else (p.name, float, dataclasses.field(default=p.default)) for p in kind.params]
+    fields = []
+    for p in kind.params:  # the metadata as in hydrodrive.params: unit, doc (and the bounds)
+        meta = {"unit": p.unit, "doc": p.doc, "gt": p.gt, "ge": p.ge}
+        default = dataclasses.MISSING if p.default is None else p.default
+        fields.append((p.name, float, dataclasses.field(default=default, metadata=meta)))
     doc = _rst(kind.value_doc)
     cls = dataclasses.make_dataclass(cls_name, fields, bases=(_Primitive,), frozen=True,
                                      namespace={"_kind": kind, "__doc__": doc[0].upper() + doc[1:]})

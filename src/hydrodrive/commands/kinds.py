@@ -37,6 +37,10 @@ def where(condition: Any, if_true: Any, if_false: Any) -> Any:
 
 
 # -- value formulas (docs/commands.md, "Signals"): numpy on arrays, numba on scalars ----------
+# Arguments: t, t_ref [s] (floats or arrays), then the kind's parameters p1 .. p4 in the units
+# of its row below (unused ones are 0.0). Returns the value in the signal's unit ([V], [m],
+# [m/s] or [N]). Operation order matters: numpy and the compiled kernel round alike only
+# because both run this source.
 def constant_value(t, t_ref, level, p2, p3, p4):
     """``level`` for all t."""
     return level

@@ -5,6 +5,9 @@ from __future__ import annotations
 import inspect
 import json
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -610,3 +613,16 @@ def test_scenario_schema_agrees_with_the_table(unit):
             assert check.gt == p.gt, (kind.name, p.name)
             assert check.ge == SCHEMA_ONLY_BOUNDS.get((kind.name, p.name), p.ge), (kind.name,
                                                                                    p.name)
+
+
+def test_building_checking_and_evaluating_signals_never_import_numba():
+    """evaluate() runs the table's formulas in numpy (it looped over the compiled kernel)."""
+    code = ("import sys, numpy as np; from hydrodrive import commands as c; "
+            "s = c.square(1, 2) + c.table([0, 1], [0, 1]) - c.sine(1, 3); "
+            "s(np.linspace(0, 1, 5)); c.evaluate(s, np.linspace(0, 1, 5)); c.pack(s); "
+            "print('numba' in sys.modules)")
+    src = str(Path(__file__).parents[1] / "src")
+    env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         check=True)
+    assert out.stdout.strip() == "False"

@@ -297,7 +297,7 @@ def _factory(cls: type[_Primitive]) -> Callable[..., Any]:
         unit = {LEVEL: "the signal's unit, e.g. [V]", RATE: "e.g. [V/s]"}.get(p.unit,
                                                                             f"[{p.unit}]")
         kind_of = "array_like" if p.array else "float"
-        lines += [f"{p.name} : {kind_of}", f"    {p.doc} Unit: {unit}."]
+        lines += [f"{p.name} : {kind_of}", f"    {p.doc.replace('`', '``')} Unit: {unit}."]
     lines += ["", "Returns", "-------", cls.__name__, f"    Breakpoints: {kind.jumps_doc}."]
     make.__name__ = make.__qualname__ = kind.name
     make.__module__ = __name__

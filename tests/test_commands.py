@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import inspect
+import json
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,16 +16,28 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hydrodrive import commands as c
+from hydrodrive.commands import kinds
 from hydrodrive.errors import ParameterError
 
 EPS = 1e-9  # offset of t_ref from a jump, far larger than the rounding of 2 f t
 
 
+def kernel(sig, t, t_ref=None):
+    """The compiled kernel ``signal_value`` point by point over ``t`` (and ``t_ref``)."""
+    ta = np.asarray(t, dtype=np.float64)
+    tr = ta if t_ref is None else np.asarray(t_ref, dtype=np.float64)
+    ta, tr = np.broadcast_arrays(ta, tr)
+    terms, table = sig.pack()
+    pairs = zip(ta.ravel(), tr.ravel(), strict=True)
+    out = [c.signal_value(float(a), float(b), terms, table) for a, b in pairs]
+    return np.array(out).reshape(ta.shape)
+
+
 def both(sig, t, t_ref=None):
-    """Python and compiled value at one time; asserts they agree."""
+    """numpy, evaluate() and compiled value at one time; asserts they agree."""
     py = sig(t, t_ref)
-    jit = float(c.evaluate(sig, t, t_ref))
-    assert py == pytest.approx(jit, rel=1e-12, abs=1e-12)
+    assert float(c.evaluate(sig, t, t_ref)) == py
+    assert py == pytest.approx(float(kernel(sig, t, t_ref)), rel=1e-12, abs=1e-12)
     return py
 
 
@@ -118,6 +136,7 @@ def test_table_interpolation_and_hold():
     expected = [0.0, 0.0, 1.0, 2.0, 0.0, -2.0, -2.0]
     np.testing.assert_allclose(s(t), expected)
     np.testing.assert_allclose(c.evaluate(s, t), expected)
+    np.testing.assert_allclose(kernel(s, t), expected)
     np.testing.assert_allclose(s(t), np.interp(t, s.t, s.values))
     # slope sides at the knot t = 2
     assert both(s, 2.5, t_ref=1.9) == pytest.approx(3.0)
@@ -135,6 +154,7 @@ def test_table_many_knots_binary_search():
     s = c.table(tk, vk)
     t = np.linspace(-0.1, 1.1, 777)
     np.testing.assert_allclose(c.evaluate(s, t), np.interp(t, tk, vk), atol=1e-14)
+    np.testing.assert_allclose(kernel(s, t), np.interp(t, tk, vk), atol=1e-14)
 
 
 def test_table_is_immutable_and_compares_by_value():
@@ -227,7 +247,7 @@ def test_unknown_kind_raises_in_kernel():
 
 
 def test_midpoint_t_ref_gives_left_and_right_limits_per_segment():
-    """The integrator's use: t_ref = midpoint of each restart segment (SPEC 8, pitfall 1)."""
+    """The integrator's use: t_ref = midpoint of each restart segment (docs/commands.md)."""
     u = c.square(1.0, 2.0) + c.sawtooth(0.5, 1.0) + c.step(0.25, 0.3)
     t_end = 2.0
     edges = np.concatenate([[0.0], c.breakpoints(u, t_end), [t_end]])
@@ -283,7 +303,7 @@ def test_python_and_compiled_agree(sig, ts, shift):
     for t_ref in (None, t + shift):
         # scale of the terms, so that cancelling terms do not make the tolerance vanish
         bound = 1.0 + sum(np.abs(term(t, t_ref)) for term in sig.terms)
-        jit = c.evaluate(sig, t, t_ref)
+        jit = kernel(sig, t, t_ref)
         np.testing.assert_array_less(np.abs(jit - sig(t, t_ref)), 1e-11 * bound)
 
 
@@ -502,3 +522,107 @@ def test_signals_are_frozen():
         s.amplitude = 2.0
     assert c.square(1, 1) == c.square(1.0, 1.0)
     assert isinstance(c.square(1, 1).amplitude, float)
+
+
+# -- the signal table: every kind is made from its one row -----------------------------------------
+def _example(kind):
+    """An instance of every kind of the signal table, parameters from their units."""
+    if kind.knots:
+        return getattr(c, kind.name)([0.0, 0.6, 1.3], [0.5, -1.0, 2.0])
+    value = {"Hz": 2.3, "rad": 0.4, "s": 0.3}
+    return getattr(c, kind.name)(*[value.get(p.unit, 1.3) for p in kind.params])
+
+
+@pytest.mark.parametrize("kind", kinds.KINDS, ids=lambda k: k.name)
+def test_every_kind_of_the_table_is_built_packed_and_compiled(kind):
+    sig = _example(kind)
+    assert type(sig).__name__.lower() == kind.name
+    assert getattr(c, f"KIND_{kind.name.upper()}") == kind.code
+    assert sig.pack()[0][0, 0] == kind.code
+    factory = inspect.signature(getattr(c, kind.name))
+    assert [p.name for p in kind.params] == list(factory.parameters)
+    t = np.linspace(-0.5, 2.5, 301)
+    for t_ref in (t, t - 0.01, t + 0.01):
+        np.testing.assert_array_equal(kernel(sig, t, t_ref), sig(t, t_ref))
+
+
+@pytest.mark.parametrize("kind", [k for k in kinds.KINDS if not k.knots], ids=lambda k: k.name)
+def test_every_kind_checks_its_parameters_from_the_table(kind):
+    args = [1.0] * len(kind.params)
+    for i, p in enumerate(kind.params):
+        bad = list(args)
+        bad[i] = math.nan
+        with pytest.raises(ParameterError, match="must be finite") as info:
+            getattr(c, kind.name)(*bad)
+        assert info.value.field == f"{kind.name}.{p.name}"
+        if p.gt is not None:
+            bad[i] = p.gt
+            with pytest.raises(ParameterError, match=f"must be > {p.gt:g}"):
+                getattr(c, kind.name)(*bad)
+
+
+def test_describe_is_plain_data_for_the_schema():
+    described = kinds.describe()
+    assert [d["name"] for d in described] == [k.name for k in kinds.KINDS]
+    assert json.loads(json.dumps(described)) == described
+    freq = next(p for p in described[c.KIND_SINE]["params"] if p["name"] == "frequency")
+    assert freq["unit"] == "Hz" and freq["gt"] == 0.0 and freq["default"] is None
+    assert {p["unit"] for d in described for p in d["params"]} == {
+        "level", "level/s", "s", "Hz", "rad"}
+
+
+def _generated_section(text, begin):
+    a = text.index(f"<!-- begin {begin}")
+    a = text.index("-->", a) + 3
+    b = text.index(f"<!-- end {begin}", a)
+    return "\n".join(line.strip() for line in text[a:b].strip().splitlines())
+
+
+def test_docs_signal_tables_are_generated_from_the_table():
+    text = (Path(__file__).parents[1] / "docs" / "commands.md").read_text(encoding="utf-8")
+    signals, packed = kinds.markdown()
+    assert _generated_section(text, "signal table") == signals.strip(), (
+        "docs/commands.md signal table is stale; paste hydrodrive.commands.kinds.markdown()[0]")
+    assert _generated_section(text, "packed kinds") == packed.strip(), (
+        "docs/commands.md packed kinds table is stale; paste kinds.markdown()[1], indented")
+
+
+# the scenario schema is still written by hand; until it is generated from kinds.describe(),
+# this checks that it agrees with the table. Known difference: scenario files reject t0 < 0,
+# the Python factories accept any finite t0 (a step or ramp that started before t = 0).
+SCHEMA_ONLY_BOUNDS = {("step", "t0"): 0.0, ("ramp", "t0"): 0.0}
+
+
+@pytest.mark.parametrize("unit", ["V", "m", "m/s", "N"])
+def test_scenario_schema_agrees_with_the_table(unit):
+    from hydrodrive.scenario import schema
+
+    models = schema.signal_types(unit)
+    assert set(schema.OPEN_LOOP_TYPES) == {k.name for k in kinds.KINDS}
+    resolve = {kinds.LEVEL: unit, kinds.RATE: schema.RATE_UNITS[unit]}
+    for kind in kinds.KINDS:
+        fields = models[kind.name].model_fields
+        for p in kind.params:
+            check = fields[p.name].metadata[0].func
+            assert check.unit == resolve.get(p.unit, p.unit), (kind.name, p.name)
+            if p.array:
+                continue
+            default = fields[p.name].default
+            assert (p.default is None) == fields[p.name].is_required(), (kind.name, p.name)
+            assert p.default is None or default == p.default, (kind.name, p.name)
+            assert check.gt == p.gt, (kind.name, p.name)
+            assert check.ge == SCHEMA_ONLY_BOUNDS.get((kind.name, p.name), p.ge), (kind.name,
+                                                                                   p.name)
+
+
+def test_building_checking_and_evaluating_signals_never_import_numba():
+    """evaluate() runs the table's formulas in numpy (it looped over the compiled kernel)."""
+    code = ("import sys, numpy as np; from hydrodrive import commands as c; "
+            "s = c.square(1, 2) + c.table([0, 1], [0, 1]) - c.sine(1, 3); "
+            "s(np.linspace(0, 1, 5)); c.evaluate(s, np.linspace(0, 1, 5)); c.pack(s); "
+            "print('numba' in sys.modules)")
+    src = str(Path(__file__).parents[1] / "src")
+    env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         check=True)
+    assert out.stdout.strip() == "False"

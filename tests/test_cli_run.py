@@ -128,7 +128,7 @@ def test_format_csv(tmp_path: Path, capsys) -> None:
     assert code == 0, err
     df = pd.read_csv(out / "timeseries.csv")
     parquet_names = ["t", "u", "xs", "av1", "av2", "X", "x", "v", "p1", "p2", "ple", "q1",
-                     "q2"]
+                     "q2", "ref", "error"]
     assert list(df.columns) == parquet_names  # one set of names across formats
     summary = json.loads((out / "summary.json").read_text())
     assert df["x"].iloc[-1] == pytest.approx(summary["final"]["x"], rel=1e-12)

@@ -246,17 +246,18 @@ def test_long_output_name(tmp_path: Path, scen: Path, capsys) -> None:
 
 # ------------------------------------------------------------------- item 4: a full disk
 LONG = SCENARIO.replace('t_end = "0.02 s"\noutput_dt = "1 ms"', 't_end = "2 s"\n'
-                        'output_dt = "0.5 ms"')
+                        'output_dt = "0.1 ms"')  # ~2.4 MB of samples: never fits
 
 
 @pytest.fixture
 def full_disk(tmp_path: Path):
-    """A 200 kB tmpfs (needs root), unmounted afterwards."""
+    """A 400 kB tmpfs (needs root), unmounted afterwards: room for one short run's
+    outputs (about 230 kB with both figures), not for a long one's."""
     if os.name != "posix" or os.geteuid() != 0:
         pytest.skip("mounting a tmpfs needs root")
     mnt = tmp_path / "small"
     mnt.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=200k", "tmpfs", str(mnt)],
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=400k", "tmpfs", str(mnt)],
                       capture_output=True).returncode != 0:
         pytest.skip("cannot mount a tmpfs here")
     try:

@@ -166,19 +166,22 @@ def test_a_run_inside_its_validity_is_silent():
 
 
 def test_cli_run_prints_and_saves_the_warnings_and_contacts(tmp_path, capsys):
-    # the command: summary.json had max_p1 = 2.796e7 and "warnings": []
+    # the command: summary.json had max_p1 = 2.796e7 and "warnings": []; the issue's
+    # square.toml ran at 0.5 Hz (the example is now the report's 1 Hz case, whose half period
+    # is too short to reach the stop at 210 bar), so the frequency is set back here
     out = tmp_path / "out"
     with pytest.raises(SystemExit) as info:
         main(["run", str(EXAMPLES / "square.toml"), "-o", str(out), "-q",
-              "--set", 'supply.ps="210 bar"'])
+              "--set", 'supply.ps="210 bar"', "--set", 'command.frequency="0.5 Hz"'])
     assert info.value.code in (0, None)
     err = capsys.readouterr().err.splitlines()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["peaks"]["max_p1"] == pytest.approx(2.796e7, rel=1e-3)
     assert [f"warning: {w}" for w in summary["warnings"]] == err
-    assert len(err) == 2 and "P1 = 279.6 bar" in err[0] and "above the supply" in err[0]
-    assert err[1].startswith("warning: end stop hit: 1 contact with the rod end")
-    (contact,) = summary["contacts"]
+    assert len(err) == 2 and "highest 279.6 bar" in err[0] and "above the supply" in err[0]
+    # on the report's 0.5-ms grid the rebound after the reversal is a second, short contact
+    assert err[1].startswith("warning: end stop hit: 2 contacts with the rod end")
+    contact = max(summary["contacts"], key=lambda c: c["peak_force"])
     assert contact["end"] == "rod" and contact["t_start"] == pytest.approx(0.77, abs=5e-3)
     assert contact["peak_force"] == pytest.approx(210e5 * DRIVE.cylinder.a1, rel=1e-3)
     assert summary["units"]["peak_force"] == "N"

@@ -297,7 +297,8 @@ def min_steps(command: Any, t_end: float) -> float:
     total = 1.0
     for _, leaf in sig._leaves():
         freq = getattr(leaf, "frequency", None)
-        every = getattr(leaf, "_jump_every", None)
+        kind = getattr(leaf, "_kind", None)  # the signal table's row (commands/kinds.py)
+        every = kind.jump_every if kind is not None and kind.jump_every > 0 else None
         if isinstance(leaf, c.Table):
             total += float(leaf.t.size)
         elif freq is not None and every is not None:

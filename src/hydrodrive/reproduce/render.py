@@ -207,8 +207,8 @@ def _header_items(data: dict) -> list[tuple[str, str]]:
         ("hydrodrive", data["hydrodrive_version"]),
         ("created", data["created"]),
         ("machine", _machine_line(data["machine"])),
-        ("run time", f"{el['total_compute']:.1f} s (Table 3: {el['table3']:.1f} s, figures "
-                     f"drawn in {el['draw']:.1f} s)"),
+        ("run time", f"{el['total_compute']:.1f} s (Table 3: {el['table3']:.1f} s, linear "
+                     f"analysis: {el['linear']:.1f} s, figures drawn in {el['draw']:.1f} s)"),
         ("preset", _preset_line(data["preset"])),
         ("source", "every number below is computed by this run, except the columns and "
                    "values labelled as the paper's (its published Tables 1-3)"),
@@ -252,6 +252,38 @@ def _html_figure(info, png: bytes) -> str:
             f"{_inline(info.caption)}</figcaption>\n</figure>")
 
 
+def _md_block_html(block: str) -> str:
+    """One block of the linear section's Markdown as HTML: a heading, a pipe table or a
+    paragraph (the only forms :func:`hydrodrive.linear.report_section` writes)."""
+    lines = block.splitlines()
+    if len(lines) == 1 and lines[0].startswith("#"):
+        level = len(lines[0]) - len(lines[0].lstrip("#"))
+        text = lines[0][level:].strip()
+        anchor = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
+        return f'<h{level} id="{anchor}">{_inline(text)}</h{level}>'
+    if all(ln.startswith("|") for ln in lines) and len(lines) >= 2:
+        def cells(ln: str) -> list[str]:
+            return [c.strip() for c in re.split(r"(?<!\\)\|", ln.strip().strip("|"))]
+        head = "".join(f"<th>{_inline(c)}</th>" for c in cells(lines[0]))
+        body = "\n".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in cells(ln))
+                         + "</tr>" for ln in lines[2:])
+        return (f"<table>\n<thead><tr>{head}</tr></thead>\n<tbody>\n{body}\n</tbody>\n"
+                "</table>")
+    return f'<p class="note">{_inline(" ".join(ln.strip() for ln in lines))}</p>'
+
+
+def _linear_html(data: dict, figs: dict, pngs: dict[str, bytes]) -> str:
+    from hydrodrive.reproduce.linear import segments
+
+    out = []
+    for kind, value in segments(data["linear"]["markdown"]):
+        if kind == "figure":
+            out.append(_html_figure(figs[value], pngs[value]))
+        else:
+            out.extend(_md_block_html(b) for b in re.split(r"\n\s*\n", value) if b.strip())
+    return "\n".join(out)
+
+
 def render_html(data: dict, figures: Sequence, pngs: dict[str, bytes]) -> str:
     """The self-contained HTML report (figures as data URIs, inline CSS, no links out)."""
     tabs = {t[0]: t for t in tables(data)}
@@ -288,6 +320,7 @@ def render_html(data: dict, figures: Sequence, pngs: dict[str, bytes]) -> str:
         fig_section(["fig16", "fig17", "fig18"],
                     "Figs 16-18 — square, sawtooth and underlap sine"),
         fig_section(["load"], "Beyond the paper — the X factor under load"),
+        _linear_html(data, figs, pngs),
         table_section("cases"),
         table_section("table3"),
         table_section("table3-rows"),
@@ -338,6 +371,15 @@ def render_markdown(data: dict, figures: Sequence) -> str:
     fig_section(["fig14", "fig15"], "Figs 14-15 — the 90 mm/s test")
     fig_section(["fig16", "fig17", "fig18"], "Figs 16-18 — square, sawtooth and underlap sine")
     fig_section(["load"], "Beyond the paper — the X factor under load")
+    from hydrodrive.reproduce.linear import segments
+
+    for kind, value in segments(data["linear"]["markdown"]):
+        if kind == "figure":
+            f = figs[value]
+            out.extend([f"![{f.paper}: {f.title}]({f.file})", "",
+                        f"**{f.paper} — {f.title}.** {f.caption}", ""])
+        else:
+            out.extend([value, ""])
     table_section("cases")
     table_section("table3")
     table_section("table3-rows")

@@ -1,5 +1,9 @@
 """``build_report``: the paper's tables and figures, recomputed now, as one report folder.
 
+Beside the paper's results the report has two sections of its own: the X factor under load
+and the linear analysis of the paper's valve and drive (:mod:`hydrodrive.reproduce.linear`,
+docs/linear.md).
+
 The folder holds ``report.html`` (self-contained: figures embedded as base64 data URIs),
 ``report.md`` (figures referenced as the PNG files beside it), the PNG figures and
 ``report.json`` (every number shown in the tables and captions, so that tests and users can
@@ -25,6 +29,7 @@ from pathlib import Path
 
 from hydrodrive._io import jsonable, make_temp_dir, replace_dir
 from hydrodrive.errors import ParameterError
+from hydrodrive.reproduce import linear as _linear
 
 __all__ = ["FIGURES", "REPORT_ID", "FigureInfo", "ReportData", "build_report"]
 
@@ -41,7 +46,11 @@ FIGURES = (
     ("fig17", "fig17.png", "Fig 17"),
     ("fig18", "fig18.png", "Fig 18"),
     ("load", "load.png", "Beyond the paper"),
+    ("linear_omega_h", "linear_omega_h.png", "Linear analysis"),
+    ("linear_bode_null", "linear_bode_null.png", "Linear analysis"),
+    ("linear_bode_90mms", "linear_bode_90mms.png", "Linear analysis"),
 )
+LINEAR_FIGURES = _linear.FIGURE_KEYS
 
 _PRESET_NOTE = ("most rig values are assumed (see `hydrodrive presets moog76-102`): the "
                 "paper gives only γ, the underlap, Ps, PT and a first-order valve")
@@ -412,12 +421,80 @@ def _caption_load(d: dict) -> tuple[str, str]:
     return title, cap
 
 
+_LINEAR_METHOD = (
+    "`hydrodrive.linearize`: the simulator's own compiled fundamental (two-chamber) model, "
+    "linearised about the steady motion found from its steady equations, its Jacobian by "
+    "central differences with Richardson extrapolation (Ridders' method; error measured "
+    "against a 50-digit evaluation in the tests, docs/linear.md), the frequency response "
+    "of the state-space model by python-control")
+_STEPPED_SINES = (
+    "stepped sines on `simulate()` of the same nonlinear model "
+    "(`hydrodrive.frequency_response`): at each frequency the settling periods are "
+    "discarded and the fundamental is fitted by least squares with a constant, a trend and "
+    "the harmonics; points with a coherence below 0.99 (not linear) are drawn hollow")
+
+
+def _caption_linear_omega(d: dict) -> tuple[str, str]:
+    n = d["numbers"]
+    fm, gm = n["omega_h_lowest"]["fundamental"], n["omega_h_lowest"]["generalised"]
+    title = "Hydraulic natural frequency against piston position, at the hydraulic null"
+    cap = (
+        "Extends the paper's analysis to control design (docs/linear.md). Shown: ω_h/2π "
+        "against the piston position at the hydraulic null (v = 0, spool at xs = "
+        f"{n['null']['xs_m'] * 1e6:.3g} µm), for the fundamental model from the two chamber "
+        "stiffnesses, ω_h² = (B1·A1²/V1 + B2·A2²/V2)/m (Merritt, Hydraulic Control Systems, "
+        "eq 6-40 generalised to two unequal chambers; Jelali & Kroll eq 4.47), and for the "
+        "generalised model from the stiffness of eqs 23-24, ω_h² = 4·AE²/(m·VTE_B), VTE_B "
+        "being eq 24's VTE with each chamber volume divided by its bulk modulus at its null "
+        "pressure (`hydrodrive.natural_frequency`; a "
+        "closed form, no Jacobian). Dots: the lowest ω_h over the stroke, by a bounded "
+        f"scalar minimisation: {fm['omega_min_hz']:.4g} Hz at x = {fm['x_min_m'] * 1e3:.4g} mm "
+        f"(fundamental), {gm['omega_min_hz']:.4g} Hz at x = {gm['x_min_m'] * 1e3:.4g} mm "
+        "(generalised). Not in the paper; ω_h is set by the chamber volumes, the moving mass "
+        f"and the bulk modulus, which the paper does not give ({_PRESET_NOTE})."
+    )
+    return title, cap
+
+
+def _caption_linear_bode(key: str, d: dict) -> tuple[str, str]:
+    b = d["numbers"]["bode"][key]
+    op, f = b["operating_point"], b["measured_frequencies_hz"]
+    where = ("at the hydraulic null" if key == "null"
+             else f"extending at {op['v_m_s'] * 1e3:.3g} mm/s (the paper's Figs 14-15 test)")
+    title = f"Bode plot, valve voltage → piston velocity, {where}"
+    pts = (f"{len(f)} points from {f[0]:.3g} to {f[-1]:.3g} Hz" if f else "no points")
+    cap = (
+        "Extends the paper's analysis to control design (docs/linear.md). Operating point: "
+        f"x = {op['x_m'] * 1e3:.4g} mm, v = {op['v_m_s'] * 1e3:.3g} mm/s, spool xs = "
+        f"{op['xs_m'] * 1e6:.4g} µm, u = {op['u_V']:.4g} V, P1 / P2 = "
+        f"{op['p1_Pa'] / 1e5:.4g} / {op['p2_Pa'] / 1e5:.4g} bar. Line: {_LINEAR_METHOD}. "
+        f"Dots: {_STEPPED_SINES} ({pts}, up to 0.8·ω_h). Dashed: ω_h/2π = "
+        f"{op['omega_h_hz']:.4g} Hz at this point; dotted: ω_h/3. Largest difference "
+        f"linear vs simulated: {b['max_abs_diff_db']:.3f} dB and {b['max_abs_diff_deg']:.2f}°. "
+        f"Not in the paper; {_PRESET_NOTE}."
+    )
+    return title, cap
+
+
+def _caption_linear(key: str, d: dict) -> tuple[str, str]:
+    if key == "linear_omega_h":
+        return _caption_linear_omega(d)
+    return _caption_linear_bode(key[len("linear_bode_"):], d)
+
+
+def _linear_figure_numbers(key: str, d: dict) -> dict:
+    n = d["numbers"]
+    if key == "linear_omega_h":
+        return {"null": n["null"], "omega_h_lowest": n["omega_h_lowest"]}
+    return n["bode"][key[len("linear_bode_"):]]
+
+
 # ---------------------------------------------------------------------------- build
 class _Stages:
     """Maps the build's stages onto one ``progress(done, total, label)`` scale."""
 
     WEIGHTS = {"table1": 1, "table2": 1, "fig10": 1, "fig11": 1, "fig14_15": 3,
-               "fig16_18": 2, "load": 2, "table3": 8, "draw": 4, "write": 1}
+               "fig16_18": 2, "load": 2, "table3": 8, "linear": 3, "draw": 4, "write": 1}
 
     def __init__(self, progress: Progress | None) -> None:
         self.progress = progress
@@ -500,6 +577,8 @@ def build_report(
                lambda: {"load": C.compute_creep_vs_load(), "x_rate": C.compute_x_rate()})
     t3 = stage("table3", "Table 3 (timing)", C.compute_table3, repeats,
                st.sub("table3", "Table 3"))
+    lin = stage("linear", "linear analysis (valve coefficients, ω_h, Bode with stepped sines)",
+                _linear.compute_linear)
 
     from hydrodrive.reproduce import figures as F
 
@@ -511,7 +590,11 @@ def build_report(
     pngs: dict[str, bytes] = {}
     infos: list[FigureInfo] = []
     for i, (key, fname, paper_fig) in enumerate(FIGURES):
-        if key in sources:
+        if key in LINEAR_FIGURES:  # drawn by hydrodrive.linear.report_section
+            title, caption = _caption_linear(key, lin)
+            fig = lin["series"]["figures"][key]
+            numbers = _linear_figure_numbers(key, lin)
+        elif key in sources:
             d, cap_fn, draw = sources[key]
             title, caption = cap_fn(d)
             fig = draw(d)
@@ -533,7 +616,8 @@ def build_report(
 
     from hydrodrive import __version__
 
-    case_of = {"fig10": f10["case"], "fig11": None, "load": None, "fig14": f14["case"],
+    case_of = {"fig10": f10["case"], "fig11": None, "load": None,
+               **dict.fromkeys(LINEAR_FIGURES), "fig14": f14["case"],
                "fig15": f14["case"], **{k: v["case"] for k, v in f16.items()}}
     files = ["report.html", "report.md", "report.json", *(fn for _, fn, _ in FIGURES)]
     elapsed["total_compute"] = time.perf_counter() - t_start
@@ -550,6 +634,7 @@ def build_report(
         "table1": {"rows": t1["rows"], **t1["numbers"]},
         "table2": {"rows": t2["rows"], **t2["numbers"]},
         "table3": {"rows": t3["rows"], "summary": t3["summary"], **t3["numbers"]},
+        "linear": {"markdown": lin["markdown"], **lin["numbers"]},
         "not_given": list(C.cases.NOT_GIVEN),
         "cases": [{"name": c.name, "figure": c.figure, "why": c.why,
                    "from_paper": "; ".join(c.from_paper),

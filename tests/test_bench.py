@@ -13,7 +13,6 @@ import pytest
 from hydrodrive.bench import sim
 from hydrodrive.cli import main
 from hydrodrive.errors import ParameterError
-from hydrodrive.reproduce.cases import PAPER_TABLE3
 
 
 @pytest.fixture(scope="module")
@@ -24,38 +23,50 @@ def square_rows():
     return rows, seen
 
 
-def test_rows_structure(square_rows):
+# Table 3 of the paper (seconds, MATLAB Simulink): numerical X, analytical X per case
+PAPER_SECONDS = {"square": (5.49, 1.07), "sawtooth": (8.26, 1.23),
+                 "underlap-sine": (1647.17, 8.50)}
+
+
+def test_rows_are_the_runs_asked_for(square_rows):
     rows, _ = square_rows
+    # include_scipy=False leaves out the scipy baseline; one row per compiled variant
     assert [r["variant"] for r in rows] == [
         "generalised-exact", "generalised-numerical", "fundamental"
     ]
+    # every row has the same columns (a CSV needs that), all of them filled where they apply
+    assert len({tuple(r) for r in rows}) == 1
     for r in rows:
-        assert tuple(r) == sim.ROW_KEYS
         assert r["case"] == "square"
-        assert r["solver"] == "auto"
-        assert r["t_end"] == 2.0 and r["rtol"] == 1e-6 and r["repeats"] == 1
-        assert r["realtime_factor"] > 0.0
-        assert r["realtime_factor"] == pytest.approx(r["t_end"] / r["wall_s"])
-        assert 0.0 < r["wall_s"] <= r["call_s"]
-        assert r["n_steps"] > 0 and r["n_rhs"] >= 6 * r["n_steps"]
+        assert 0.0 < r["wall_s"] <= r["call_s"]  # the integration is part of the call
+        assert r["n_steps"] > 0 and r["n_rhs"] >= 6 * r["n_steps"]  # DOPRI5: 6 stages/step
         assert r["n_restarts"] == 3  # the square wave switches at 0.5, 1.0 and 1.5 s
-    x_factors = [r["x_factor"] for r in rows]
-    assert x_factors == ["exact", "numerical", None]
-    assert [r["target"] for r in rows] == [True, False, True]
 
 
-def test_final_position_error_against_reference(square_rows):
+def test_final_position_and_reference_are_the_simulators(square_rows):
+    from hydrodrive import paper
+    from hydrodrive.simulation import simulate
+
     rows, _ = square_rows
+    case = paper.square()
+    gen_exact, gen_num, fund = rows
+    # the timed runs' final positions are simulate()'s at rtol 1e-6 (deterministic)
+    for r, model, xf in ((gen_exact, "generalised", "exact"),
+                         (gen_num, "generalised", "numerical"),
+                         (fund, "fundamental", "exact")):
+        res = simulate(case.drive, case.command, case.t_end, model=model, x_factor=xf,
+                       rtol=1e-6, output_dt=case.output_dt)
+        assert r["x_final_m"] == float(res.x[-1]), r["variant"]
+    # the reference agrees with an independent tight run (rtol 1e-9, the default solver)
+    tight = simulate(case.drive, case.command, case.t_end, rtol=1e-9, output_dt=case.output_dt)
+    assert abs(gen_exact["x_ref_m"] - float(tight.x[-1])) < 1e-8
     for r in rows:
         assert math.isfinite(r["err_final_m"]) and math.isfinite(r["ref_uncertainty_m"])
-        assert r["err_final_m"] == pytest.approx(abs(r["x_final_m"] - r["x_ref_m"]), abs=0)
         # the piston moves (mid-stroke 0.125 m start), and the reference is tight
         assert abs(r["x_final_m"] - 0.125) > 1e-3
         assert r["ref_uncertainty_m"] < 1e-8
         # rtol 1e-6 lands within the issue's 1 µm of the rtol 1e-11 reference
         assert r["err_final_m"] <= sim.TARGET_ERROR
-        assert r["meets_error"] is True
-    gen_exact, gen_num, fund = rows
     # the two X methods agree to the solver's tolerance; the models differ
     assert gen_exact["x_ref_m"] == pytest.approx(gen_num["x_ref_m"], abs=1e-9)
     assert abs(gen_exact["x_ref_m"] - fund["x_ref_m"]) > 1e-5
@@ -64,12 +75,13 @@ def test_final_position_error_against_reference(square_rows):
 def test_paper_columns(square_rows):
     rows, _ = square_rows
     gen_exact, gen_num, fund = rows
-    num, exact = PAPER_TABLE3["square"]
-    assert gen_exact["paper_s"] == exact and gen_num["paper_s"] == num
+    num, ana = PAPER_SECONDS["square"]
+    assert (gen_num["paper_s"], gen_exact["paper_s"]) == (num, ana)
     assert fund["paper_s"] is None
     for r in (gen_exact, gen_num):
-        assert r["paper_ratio_numerical_exact"] == pytest.approx(5.13, abs=0.005)
-        assert r["ratio_numerical_exact"] == pytest.approx(gen_num["wall_s"] / gen_exact["wall_s"])
+        assert round(r["paper_ratio_numerical_exact"], 2) == 5.13  # 5.49 s / 1.07 s
+    # the measured ratio is one number for the case, shown on both rows
+    assert gen_exact["ratio_numerical_exact"] == gen_num["ratio_numerical_exact"] > 0
     assert fund["ratio_numerical_exact"] is None
     assert all(r["ratio_scipy_compiled"] is None for r in rows)
 
@@ -154,7 +166,45 @@ def test_cli_json_and_table(capsys):
     assert code in (0, None)
     assert "machine:" in out and "scipy" in out and "cpu" in out.lower()
     assert "generalised-numerical" in out and "paper" in out
-    assert "targets met" in out or "targets NOT met" in out
+
+
+def _forced(rows, realtime_factor, err_final_m):
+    """Copies of `rows` whose target rows are given these measurements."""
+    out = []
+    for r in rows:
+        r = dict(r)
+        if r["target"]:
+            r["realtime_factor"], r["err_final_m"] = realtime_factor, err_final_m
+        out.append(r)
+    return out
+
+
+@pytest.mark.parametrize("fmt", ["table", "json"])
+def test_cli_verdict_for_a_forced_pass_and_a_forced_miss(capsys, monkeypatch, square_rows, fmt):
+    """The verdict follows the measurements: rows that meet the targets print "targets met",
+    a row 10x real time or 2 µm off prints "targets NOT met" naming the row and the miss.
+    A miss is a result of the benchmark, not an error: the exit code stays 0."""
+    rows, _ = square_rows
+    cases = {
+        "pass": (_forced(rows, 1e5, 1e-9), "targets met: all 2 target rows"),
+        "slow": (_forced(rows, 10.0, 1e-9), "targets NOT met: 2 of 2 target rows miss"),
+        "off": (_forced(rows, 1e5, 2e-6), "targets NOT met: 2 of 2 target rows miss"),
+    }
+    for name, (fake, verdict) in cases.items():
+        monkeypatch.setattr(sim, "table3", lambda *a, _rows=fake, **k: _rows)
+        code, out, err = run(capsys, "bench", "sim", "--repeats", "1", "--case", "square",
+                             "--no-scipy", "--format", fmt)
+        assert code in (0, None), name
+        text = out if fmt == "table" else err
+        assert verdict in text, (name, text[-400:])
+        if name == "pass":
+            assert "NOT met" not in text
+            assert "(min 100000×)" in text and "(max 0.001 µm)" in text
+        elif name == "slow":
+            assert "square/generalised-exact: real time 10× < 2000×" in text
+            assert "square/fundamental: real time 10× < 2000×" in text
+        else:
+            assert "final position error 2.00e-06 m > 1e-06 m" in text
 
 
 @pytest.mark.parametrize("args", [

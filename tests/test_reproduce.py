@@ -236,12 +236,18 @@ def test_fig18_numerical_and_exact_coincide_as_recomputed(report) -> None:
 
 @pytest.mark.slow
 def test_fig10_quasi_static_jump_is_gamma_squared(report) -> None:
+    # eqs 21-22 at PLE = 0: P1 = X·Ps/(1+γ³), P2 = γ·P1, with X = γ² at xs = −u and X = 1
+    # at +u (eqs 17, 19): P1 jumps by γ² across the underlap
     n = report["data"]["figures"]["fig10"]["numbers"]
-    g = cases.null_crossing().drive.gamma
-    assert n["quasi_static_p1_bar_at_minus_u"] / n["quasi_static_p1_bar_at_plus_u"] == (
-        pytest.approx(g * g, rel=1e-12))
-    assert n["gamma_squared"] == pytest.approx(g * g)
-    assert n["spool_speed_mm_s"] > 0
+    d = cases.null_crossing().drive
+    g, ps = d.gamma, d.supply.ps / 1e5
+    assert d.supply.pt == 0.0
+    assert n["quasi_static_p1_bar_at_minus_u"] == pytest.approx(g * g * ps / (1 + g**3),
+                                                               rel=1e-9)
+    assert n["quasi_static_p1_bar_at_plus_u"] == pytest.approx(ps / (1 + g**3), rel=1e-9)
+    assert n["quasi_static_p2_bar_at_minus_u"] == pytest.approx(g**3 * ps / (1 + g**3),
+                                                               rel=1e-9)
+    assert n["quasi_static_p2_bar_at_plus_u"] == pytest.approx(g * ps / (1 + g**3), rel=1e-9)
 
 
 @pytest.mark.slow
@@ -256,13 +262,19 @@ def test_table3_rows(report, html_doc) -> None:
     text, _ = html_doc
     for r in rows:
         assert 0 < r["wall_s"] <= r["wall_median_s"] <= r["wall_worst_s"]
-        assert r["spread"] == pytest.approx(r["wall_worst_s"] / r["wall_s"])
-        assert r["repeats"] == 1
         assert format(r["wall_s"] * 1e3, ".3f") in text
+    best = {(r["case"], r["variant"]): r["wall_s"] for r in rows}
+    # the paper's Table 3, in seconds: numerical X, analytical X
+    paper = {"square": (5.49, 1.07), "sawtooth": (8.26, 1.23),
+             "underlap-sine": (1647.17, 8.50)}
     for s in t3["summary"]:
-        assert s["ratio_numerical_quartic"] == pytest.approx(s["numerical_s"] / s["quartic_s"])
-        pn, pa = cases.PAPER_TABLE3[s["case"]]
-        assert s["paper_ratio_numerical_analytical"] == pytest.approx(pn / pa)
+        # the summary is the rows' best times, not another measurement
+        for col, variant in (("numerical_s", "numerical"), ("quartic_s", "quartic"),
+                             ("exact_s", "exact")):
+            assert s[col] == best[(s["case"], f"generalised-{variant}")]
+        assert s["fundamental_s"] == best[(s["case"], "fundamental")]
+        assert (s["paper_numerical_s"], s["paper_analytical_s"]) == paper[s["case"]]
+        assert f"{s['paper_numerical_s']:.2f}" in text
         assert "speedup_vs_paper_exact" not in s
     # the cross-machine column is gone, and the report says why
     assert "paper's analytical / now exact" not in text

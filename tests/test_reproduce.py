@@ -730,6 +730,12 @@ def test_linear_numbers_are_the_api(report, html_doc) -> None:
             report["data"]["figures"]["linear_omega_h"]["caption"])
     # the generalised model's stiffness falls towards full extension: lowest at x = L
     assert lin["omega_h_lowest"]["generalised"]["x_min_m"] == pytest.approx(d.cylinder.stroke)
+    # the values docs/reproduce.md states, at the precision it states them
+    low_f, low_g = lin["omega_h_lowest"]["fundamental"], lin["omega_h_lowest"]["generalised"]
+    assert round(null.xs * 1e6, 3) == -0.756
+    assert (round(kn["p1"] / 1e5, 2), round(kn["p2"] / 1e5, 2)) == (23.56, 46.44)
+    assert (round(low_f["omega_min_hz"], 1), round(low_f["x_min_m"] * 1e3, 1)) == (105.7, 178.1)
+    assert round(low_g["omega_min_hz"], 2) == 89.93
     for key, v in (("null", 0.0), ("90mms", 0.09)):
         b = lin["bode"][key]
         op = hd.linear.operating_point(d, v=v)

@@ -525,7 +525,8 @@ def build_report(
     progress: Progress | None = None,
     force: bool = False,
 ) -> ReportData:
-    """Recompute the paper's tables and figures and write the report folder `out_dir`.
+    """Recompute the paper's tables and figures, and the linear analysis of its drive
+    (:mod:`hydrodrive.reproduce.linear`), and write the report folder `out_dir`.
 
     Parameters
     ----------

@@ -12,6 +12,7 @@ libraries that infer the format from the file name still work when given the tem
 from __future__ import annotations
 
 import contextlib
+import fnmatch
 import hashlib
 import json
 import os
@@ -19,11 +20,11 @@ import shutil
 import socket
 import tempfile
 import time
-from collections.abc import Callable, Iterator
-from pathlib import Path
+from collections.abc import Callable, Iterable, Iterator
+from pathlib import Path, PurePosixPath
 
 __all__ = [
-    "OUTPUT_MARKER", "OutputClaim", "atomic_path", "atomic_write", "atomic_write_bytes",
+    "DIR_LOCK", "OUTPUT_MARKER", "OutputClaim", "atomic_path", "atomic_write", "atomic_write_bytes",
     "atomic_write_text", "check_output_dir", "claim_output_dir", "clean_stale",
     "foreign_entries", "jsonable",
 ]
@@ -36,8 +37,11 @@ def _umask() -> int:
     return mask
 
 
-def _fsync_file(path: Path) -> None:
-    """Flush a finished file to disk (best effort: some file systems refuse)."""
+def _fsync(path: Path, folder: bool = False) -> None:
+    """Flush a finished file, or a folder's renames (`folder` true), to disk (best effort:
+    some file systems refuse; folders are not synced outside POSIX)."""
+    if folder and os.name != "posix":
+        return
     try:
         fd = os.open(path, os.O_RDONLY)
     except OSError:
@@ -50,20 +54,14 @@ def _fsync_file(path: Path) -> None:
         os.close(fd)
 
 
-def _fsync_dir(folder: Path) -> None:
-    """Make the rename durable (best effort; not available on every platform)."""
-    if os.name != "posix":
-        return
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
+def _temp_affixes(name: str) -> tuple[str, str]:
+    """Prefix and suffix of the temporary file :func:`atomic_path` writes for file `name`.
+
+    A short prefix, so that any name the file system allows works as a destination; the
+    destination's suffix, so that libraries inferring the format from the name still work.
+    """
+    suffix = Path(name).suffix
+    return f".{name[:40]}.", suffix if 0 < len(suffix) <= 16 else ".tmp"
 
 
 @contextlib.contextmanager
@@ -96,9 +94,8 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """
     dest = Path(path)
     folder = dest.parent if str(dest.parent) else Path(".")
-    suffix = dest.suffix if 0 < len(dest.suffix) <= 16 else ".tmp"
-    # a short prefix: any name the file system allows must work as a destination
-    fd, name = tempfile.mkstemp(prefix=f".{dest.name[:40]}.", suffix=suffix, dir=folder)
+    prefix, suffix = _temp_affixes(dest.name)
+    fd, name = tempfile.mkstemp(prefix=prefix, suffix=suffix, dir=folder)
     os.close(fd)
     tmp = Path(name)
     try:
@@ -108,13 +105,13 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         except FileNotFoundError:
             mode = 0o666 & ~_umask()
         os.chmod(tmp, mode)
-        _fsync_file(tmp)
+        _fsync(tmp)
         os.replace(tmp, dest)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
-    _fsync_dir(folder)
+    _fsync(folder, folder=True)
 
 
 def atomic_write(path: str | os.PathLike[str], write_fn: Callable[[Path], object]) -> Path:
@@ -186,6 +183,10 @@ OUTPUT_MARKER = ".hydrodrive-output"
 _TMP_PREFIX = ".hydrodrive-tmp-"    # a run's temporary folder, beside the destination
 _TMP_MARKER = ".hydrodrive-tmp"     # inside it: owner pid; locked while the owner lives
 _LOCK_PREFIX = ".hydrodrive-lock-"  # beside the destination: one lock per destination name
+#: Inside a folder written in place (a sweep dataset): the folder's own lock, held by the
+#: process writing into it, whatever path reaches the folder. Listed by the marker.
+DIR_LOCK = ".hydrodrive-lock"
+_MARKER_TEMP = f"{_temp_affixes(OUTPUT_MARKER)[0]}*"  # an interrupted marker update
 #: index files of outputs written before the marker existed: name -> required "report" value
 _LEGACY_INDEX = {"summary.json": None, "report.json": "hydrodrive reproduce"}
 
@@ -297,7 +298,7 @@ def _own_names(out: Path) -> set[str] | None:
     if marker is not None:
         files = marker.get("files")
         if isinstance(files, list) and all(isinstance(f, str) for f in files):
-            return {*files, OUTPUT_MARKER, _TMP_MARKER}
+            return {*files, OUTPUT_MARKER, _TMP_MARKER, *_leftovers(out, marker.get("temporary"))}
         return None
     for index, report in _LEGACY_INDEX.items():
         data = _read_json(out / index) if (out / index).is_file() else {}
@@ -311,6 +312,27 @@ def _own_names(out: Path) -> set[str] | None:
     return None
 
 
+def _globs(value: object) -> list[str]:
+    return [g for g in value if isinstance(g, str)] if isinstance(value, list) else []
+
+
+def _leftovers(out: Path, globs: object) -> set[str]:
+    """Files under `out` (relative ``/`` paths) that match one of the marker's
+    ``temporary`` patterns (:mod:`fnmatch`): what interrupted atomic writes into a folder
+    written in place left behind. Symbolic links are not followed."""
+    patterns = _globs(globs)
+    found: set[str] = set()
+    if not patterns:
+        return found
+    for root, _, files in os.walk(out):
+        rel_root = Path(os.path.relpath(root, out)).as_posix()
+        for name in files:
+            rel = name if rel_root == "." else f"{rel_root}/{name}"
+            if any(fnmatch.fnmatchcase(rel, g) for g in patterns):
+                found.add(rel)
+    return found
+
+
 def foreign_entries(out: str | os.PathLike[str]) -> list[str]:
     """Entries under folder `out` that hydrodrive did not write (relative paths; folders end
     in ``/``), in sorted order.
@@ -319,7 +341,9 @@ def foreign_entries(out: str | os.PathLike[str]) -> list[str]:
     outputs of earlier versions, the ``files`` list of their ``summary.json`` or
     ``report.json``) names it: a file or symbolic link by its relative path
     (``"runs/0001.parquet"``), a sub-folder by its path with a trailing ``/`` or by holding
-    only own entries. A symbolic link is never followed.
+    only own entries; a file matching one of the marker's ``temporary`` patterns (the
+    leftover of an interrupted write into a folder written in place) is own too. A symbolic
+    link is never followed.
     """
     out = Path(out)
     own = _own_names(out) or set()
@@ -375,7 +399,8 @@ def _refuse(out: Path, why: str) -> Exception:
     return ParameterError("output", _clip(str(out)), why)
 
 
-def check_output_dir(path: str | os.PathLike[str], force: bool, kind: str = "run") -> Path:
+def check_output_dir(path: str | os.PathLike[str], force: bool, kind: str = "run",
+                     keep: bool = False) -> Path:
     """Check that `path` may be written as an output folder; return it as an absolute path.
 
     Parameters
@@ -386,6 +411,9 @@ def check_output_dir(path: str | os.PathLike[str], force: bool, kind: str = "run
         Allow replacing an existing folder of hydrodrive's own outputs.
     kind : str, optional
         What is written, for messages: ``"run"``, ``"report"``, ``"sweep"``.
+    keep : bool, optional
+        The folder is to be kept and extended (a resumed sweep): an existing folder of
+        hydrodrive's own outputs is accepted without `force`.
 
     Returns
     -------
@@ -396,9 +424,10 @@ def check_output_dir(path: str | os.PathLike[str], force: bool, kind: str = "run
     ------
     hydrodrive.errors.ParameterError
         When it exists and is not a folder (never replaced); when it is not empty and
-        `force` is false; when it holds anything hydrodrive did not write (never replaced,
-        the message names what is there); when it is the current folder or contains it;
-        when it cannot be created (a file in the way, not writable, a NUL byte in the name).
+        neither `force` nor `keep` is true; when it holds anything hydrodrive did not
+        write (never replaced, the message names what is there); when it is the current
+        folder or contains it; when it cannot be created (a file in the way, not writable,
+        a NUL byte in the name).
     """
     text = os.fspath(path)
     if "\0" in str(text):
@@ -425,9 +454,10 @@ def check_output_dir(path: str | os.PathLike[str], force: bool, kind: str = "run
             if foreign:
                 raise _refuse(out, "exists and holds files hydrodrive did not write "
                               f"({_names(foreign)})"
-                              f"; it is not a hydrodrive {kind} folder and is never replaced, "
-                              "not even with --force: choose another -o, or move them out")
-            if not force:
+                              f"; it is not a hydrodrive {kind}'s output folder and is never "
+                              "replaced, not even with --force: choose another -o, or move "
+                              "them out")
+            if not (force or keep):
                 raise _refuse(out, f"exists (a previous hydrodrive {kind} output); use --force "
                               "to replace it, or choose another -o")
     for ancestor in out.parents:
@@ -442,20 +472,72 @@ def check_output_dir(path: str | os.PathLike[str], force: bool, kind: str = "run
     return out
 
 
+def _lock_file(path: Path, info: bytes, create: bool = True) -> int | None:
+    """Lock file `path` exclusively (creating it unless `create` is false) and write `info`
+    (the owner) into it; return its descriptor, or None when another process holds it.
+
+    Raises FileNotFoundError when `create` is false and there is no such file.
+    """
+    flags = os.O_RDWR | getattr(os, "O_NOFOLLOW", 0) | (os.O_CREAT if create else 0)
+    while True:
+        if _fcntl is None:  # pragma: no cover
+            try:
+                fd = os.open(path, flags | (os.O_EXCL if create else 0), 0o644)
+            except FileExistsError:
+                return None
+        else:
+            fd = os.open(path, flags, 0o644)
+            if not _try_lock(fd):
+                os.close(fd)
+                return None
+            try:  # the previous owner may have removed the file before we locked it
+                same = os.fstat(fd).st_ino == os.stat(path).st_ino
+            except FileNotFoundError:
+                same = False
+            if not same:
+                os.close(fd)
+                continue
+        os.ftruncate(fd, 0)
+        os.write(fd, info)
+        return fd
+
+
+def _marker_text(kind: str, files: list[str], extra: dict | None = None) -> str:
+    """The ``.hydrodrive-output`` marker: who wrote the folder and every file it holds."""
+    from hydrodrive import __version__
+
+    data = {**(extra or {}), "written_by": "hydrodrive", "hydrodrive_version": __version__,
+            "kind": kind, "files": files}
+    data.setdefault("created", time.strftime("%Y-%m-%dT%H:%M:%S%z"))
+    return json.dumps(data, indent=1) + "\n"
+
+
 class OutputClaim:
     """An output folder taken by one process; returned by :func:`claim_output_dir`.
 
-    Write the files into :attr:`tmp`, then call :meth:`commit` with their names; leaving
-    the ``with`` block without a commit (an error, Ctrl-C) removes :attr:`tmp` and leaves
-    the destination as it was. Attributes: ``dest`` (absolute destination), ``tmp`` (the
-    temporary folder beside it), ``kind``, ``force``.
+    Written whole (the default): write the files into :attr:`tmp`, then call :meth:`commit`
+    with their names; leaving the ``with`` block without a commit (an error, Ctrl-C)
+    removes :attr:`tmp` and leaves the destination as it was.
+
+    Written in place (``in_place=True``, a sweep dataset that grows chunk by chunk and can
+    be resumed): :attr:`tmp` is the destination itself; put each file there with
+    :meth:`write` (atomic, listed by the marker before it appears); leaving the ``with``
+    block keeps every finished file. Attributes: ``dest`` (absolute destination), ``tmp``,
+    ``kind``, ``force``, ``in_place``, ``files`` (in place: the names the marker lists).
     """
 
-    def __init__(self, dest: Path, force: bool, kind: str) -> None:
+    def __init__(self, dest: Path, force: bool, kind: str, *, in_place: bool = False,
+                 keep: bool = False, meta: dict | None = None,
+                 temporary: Iterable[str] = ()) -> None:
         self.dest, self.force, self.kind = dest, force, kind
+        self.in_place, self.keep = in_place, keep
+        self.meta = dict(meta or {})
+        self.temporary = [_MARKER_TEMP, *temporary] if in_place else []
+        self.files: list[str] = []
         self.tmp: Path = dest
         self.committed = False
         self._lock_fd: int | None = None
+        self._dir_lock_fd: int | None = None
         self._lock_path = dest.parent / (
             _LOCK_PREFIX + hashlib.sha256(dest.name.encode("utf-8", "surrogateescape"))
             .hexdigest()[:16])
@@ -463,36 +545,121 @@ class OutputClaim:
 
     # -- taking the destination
     def _acquire(self) -> None:
-        info = _owner_info(self.kind, self.dest)
-        flags = os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0)
-        while True:
-            if _fcntl is None:  # pragma: no cover
-                try:
-                    fd = os.open(self._lock_path, flags | os.O_EXCL, 0o644)
-                except FileExistsError:
-                    raise self._busy(_read_json(self._lock_path)) from None
-            else:
-                fd = os.open(self._lock_path, flags, 0o644)
-                if not _try_lock(fd):
-                    os.close(fd)
-                    raise self._busy(_read_json(self._lock_path))
-                try:  # the previous owner may have removed the file before we locked it
-                    same = os.fstat(fd).st_ino == os.stat(self._lock_path).st_ino
-                except FileNotFoundError:
-                    same = False
-                if not same:
-                    os.close(fd)
-                    continue
-            os.ftruncate(fd, 0)
-            os.write(fd, info)
-            self._lock_fd = fd
+        """Take the lock beside the destination: one writer per destination, every kind."""
+        fd = _lock_file(self._lock_path, _owner_info(self.kind, self.dest))
+        if fd is None:
+            raise self._busy(_read_json(self._lock_path))
+        self._lock_fd = fd
+
+    def _lock_folder(self, create: bool) -> None:
+        """Take ``dest/.hydrodrive-lock``, the lock of a folder written in place: created by
+        an in-place claim; taken, when present, by a claim that replaces the folder, so
+        that a folder a live process writes into is never swapped away, by whatever path."""
+        path = self.dest / DIR_LOCK
+        try:
+            fd = _lock_file(path, _owner_info(self.kind, self.dest), create=create)
+        except (FileNotFoundError, NotADirectoryError):
             return
+        if fd is None:
+            raise self._busy(_read_json(path))
+        self._dir_lock_fd = fd
 
     def _busy(self, holder: dict) -> Exception:
         who = f"pid {holder['pid']}" if "pid" in holder else "another process"
         since = f", started {holder['started']}" if "started" in holder else ""
-        return _refuse(self.dest, f"is being written by another hydrodrive run ({who}{since});"
+        what = "sweep" if holder.get("kind") == "sweep" else "hydrodrive run"
+        return _refuse(self.dest, f"is being written by another {what} ({who}{since});"
                        " wait until it has finished, or choose another -o")
+
+    # -- in place
+    def _open_in_place(self) -> None:
+        """Create or reopen the destination and lock it; clear it unless `keep`.
+
+        With `keep` the files the old marker lists stay (and stay listed) and only the
+        leftovers of interrupted writes are removed; without, every file hydrodrive wrote
+        there is deleted (`force` was needed for a folder that was not empty) and nothing
+        else. Then the marker is written, listing the lock.
+        """
+        created = False
+        if not self.dest.is_dir():
+            try:
+                os.mkdir(self.dest, 0o777)
+                created = True
+            except FileExistsError:
+                pass
+        try:
+            self._lock_folder(create=True)
+            marker_path = self.dest / OUTPUT_MARKER
+            old = _read_json(marker_path) if marker_path.is_file() else {}
+            self.temporary = list(dict.fromkeys([*self.temporary,
+                                                 *_globs(old.get("temporary"))]))
+            if self.keep:
+                self.files = _globs(old.get("files"))
+                self.meta = {**{k: v for k, v in old.items() if k not in (
+                    "written_by", "hydrodrive_version", "kind", "files", "temporary")},
+                    **self.meta}
+                _delete_own(self.dest, _leftovers(self.dest, self.temporary))
+            else:
+                own = (_own_names(self.dest) or set()) | _leftovers(self.dest, self.temporary)
+                _delete_own(self.dest, own - {OUTPUT_MARKER, DIR_LOCK})
+            self.files = [DIR_LOCK, *(f for f in self.files if f != DIR_LOCK)]
+            self._write_marker()
+        except BaseException:
+            if created:
+                for name in (DIR_LOCK, OUTPUT_MARKER):
+                    with contextlib.suppress(OSError):
+                        os.unlink(self.dest / name)
+                with contextlib.suppress(OSError):
+                    os.rmdir(self.dest)
+            raise
+        self.committed = True  # every file put there is finished; release keeps them
+
+    def _write_marker(self) -> None:
+        extra = {**self.meta, "temporary": self.temporary,
+                 "updated": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+        atomic_write_text(self.dest / OUTPUT_MARKER, _marker_text(self.kind, self.files, extra))
+
+    def record(self, files: Iterable[str]) -> None:
+        """List `files` (relative ``/`` paths; sub-folders end in ``/``) in the marker of a
+        folder written in place, rewriting it atomically when something is new."""
+        if not self.in_place:
+            raise RuntimeError("record() is for folders claimed with in_place=True")
+        new = [f for f in dict.fromkeys(str(f) for f in files) if f not in self.files]
+        if new:
+            self.files += new
+            self._write_marker()
+
+    def write(self, rel: str, write_fn: Callable[[Path], object]) -> Path:
+        """Write file `rel` (a relative ``/`` path) of a folder claimed in place atomically.
+
+        The marker lists the file (and its new sub-folders, and the pattern of its
+        temporary file) before the file appears, so that at every moment each entry of the
+        folder is listed; ``write_fn(tmp)`` writes the complete file to the temporary path
+        it is given, which is then renamed over ``dest/rel``. When ``write_fn`` fails, a
+        file that did not exist before is listed no more. Returns the written path.
+        """
+        parts = PurePosixPath(rel)
+        if parts.is_absolute() or not parts.parts or ".." in parts.parts:
+            raise ValueError(f"not a relative path inside the folder: {rel!r}")
+        path = self.dest.joinpath(*parts.parts)
+        folders = [f"{p.as_posix()}/" for p in reversed(parts.parents) if p.parts]
+        prefix, suffix = _temp_affixes(parts.name)
+        where = f"{parts.parent.as_posix()}/" if parts.parent.parts else ""
+        sample = f"{where}{prefix}XXXXXXXX{suffix}"
+        if not any(fnmatch.fnmatchcase(sample, g) for g in self.temporary):
+            self.temporary.append(f"{where}{prefix}*")
+        existed = path.exists()
+        self.record([*folders, parts.as_posix()])
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write(path, write_fn)
+        except BaseException:
+            if not existed and not path.exists():
+                self.files.remove(parts.as_posix())
+                with contextlib.suppress(OSError):
+                    self._write_marker()
+            raise
+        return path
 
     def _make_tmp(self) -> None:
         tmp = Path(tempfile.mkdtemp(prefix=f"{_TMP_PREFIX}{os.getpid()}-",
@@ -522,13 +689,10 @@ class OutputClaim:
         marker lists are deleted; anything else that appeared in it is moved back into the
         new folder.
         """
-        from hydrodrive import __version__
-
+        if self.in_place:
+            raise RuntimeError("a folder claimed in place is never swapped: use write()")
         names = [str(f) for f in files]
-        atomic_write_text(self.tmp / OUTPUT_MARKER, json.dumps({
-            "written_by": "hydrodrive", "hydrodrive_version": __version__, "kind": self.kind,
-            "files": names, "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-        }, indent=1) + "\n")
+        atomic_write_text(self.tmp / OUTPUT_MARKER, _marker_text(self.kind, names))
         check_output_dir(self.dest, self.force, self.kind)
         dest = self.dest
         if not (dest.exists() or dest.is_symlink()):
@@ -543,7 +707,7 @@ class OutputClaim:
         with contextlib.suppress(OSError):
             os.unlink(dest / _TMP_MARKER)
         self._close_tmp()
-        _fsync_dir(dest.parent)
+        _fsync(dest.parent, folder=True)
         return dest
 
     def _swap(self, dest: Path) -> None:
@@ -581,10 +745,14 @@ class OutputClaim:
             self._tmp_fd = None
 
     def release(self) -> None:
-        """Remove the temporary folder unless committed, and give the destination up."""
+        """Remove the temporary folder unless committed, and give the destination up (a
+        folder written in place keeps its ``.hydrodrive-lock`` file, unlocked)."""
         if not self.committed and self.tmp != self.dest:
             shutil.rmtree(self.tmp, ignore_errors=True)
         self._close_tmp()
+        if self._dir_lock_fd is not None:
+            os.close(self._dir_lock_fd)
+            self._dir_lock_fd = None
         if self._lock_fd is not None:
             with contextlib.suppress(OSError):
                 os.unlink(self._lock_path)
@@ -599,7 +767,8 @@ class OutputClaim:
 
 
 def claim_output_dir(path: str | os.PathLike[str], force: bool = False,
-                     kind: str = "run") -> OutputClaim:
+                     kind: str = "run", *, in_place: bool = False, keep: bool = False,
+                     meta: dict | None = None, temporary: Iterable[str] = ()) -> OutputClaim:
     """Take an output folder for this process: the one entry point of every command that
     writes a folder (``run``, ``reproduce``, ``sweep``).
 
@@ -612,24 +781,43 @@ def claim_output_dir(path: str | os.PathLike[str], force: bool = False,
         only (every entry listed by its ``.hydrodrive-output`` marker).
     kind : str, optional
         What is written, for messages and the marker: ``"run"``, ``"report"``, ``"sweep"``.
+    in_place : bool, optional
+        Write into the destination itself, file by file (:meth:`OutputClaim.write`), instead
+        of a temporary folder swapped in whole by :meth:`OutputClaim.commit`: for a dataset
+        that grows chunk by chunk and must survive its writer being killed (a sweep).
+    keep : bool, optional
+        In place only: keep the files an existing folder of hydrodrive's holds, and extend
+        it (``--resume``); `force` is not needed for that.
+    meta : dict, optional
+        In place only: extra fields for the marker (with `keep`, merged over the old ones).
+    temporary : iterable of str, optional
+        In place only: :mod:`fnmatch` patterns (relative ``/`` paths) of the temporary
+        files interrupted writes leave in the folder; stored in the marker, such files are
+        hydrodrive's own and are removed when the folder is claimed again. The patterns of
+        the files written with :meth:`OutputClaim.write` are added by themselves.
 
     Returns
     -------
     OutputClaim
-        Use it as a context manager; write into ``claim.tmp``, then ``claim.commit(files)``.
+        Use it as a context manager; write into ``claim.tmp``, then ``claim.commit(files)``
+        (in place: ``claim.write(name, write_fn)`` per file).
 
     Raises
     ------
     hydrodrive.errors.ParameterError
         See :func:`check_output_dir`; also when another hydrodrive process holds the same
         destination (an exclusive lock beside it, released by the kernel if that process
-        dies), so that a second concurrent run fails at once.
+        dies), so that a second concurrent run fails at once, or writes in place into the
+        same folder (its ``.hydrodrive-lock``), by whatever path.
 
     Notes
     -----
     Leftovers of killed runs in the same parent folder are removed first
     (:func:`clean_stale`). The temporary and lock names have a fixed length, so any
-    destination name the file system allows works.
+    destination name the file system allows works. A folder written in place is never
+    swapped: each file appears by an atomic rename, listed by the marker beforehand; the
+    marker itself is rewritten atomically; with `force` and without `keep` the old files
+    hydrodrive wrote are deleted when the claim is taken (and nothing else).
 
     Examples
     --------
@@ -640,23 +828,40 @@ def claim_output_dir(path: str | os.PathLike[str], force: bool = False,
     ...     _ = claim.commit(["a.txt"])
     >>> sorted(p.name for p in (base / "out").iterdir())
     ['.hydrodrive-output', 'a.txt']
+
+    In place, extended by a second claim:
+
+    >>> for name in ("part-1.txt", "part-2.txt"):
+    ...     with claim_output_dir(base / "data", kind="sweep", in_place=True,
+    ...                           keep=True) as claim:
+    ...         _ = claim.write(name, lambda tmp: tmp.write_text(name))
+    >>> claim.files
+    ['.hydrodrive-lock', 'part-1.txt', 'part-2.txt']
     >>> shutil.rmtree(base)
     """
-    out = check_output_dir(path, force, kind)
+    if not in_place and (keep or meta or temporary):
+        raise ValueError("keep, meta and temporary are for in_place=True")
+    out = check_output_dir(path, force, kind, keep=keep)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise _refuse(out, f"cannot be created ({exc.strerror or exc})") from None
-    claim = OutputClaim(out, force, kind)
+    claim = OutputClaim(out, force, kind, in_place=in_place, keep=keep, meta=meta,
+                        temporary=temporary)
     try:
         claim._acquire()
         clean_stale(out.parent)
-        check_output_dir(out, force, kind)  # again, now that no other run can change it
-        claim._make_tmp()
+        check_output_dir(out, force, kind, keep=keep)  # again, now that no other run can
+        if in_place:
+            claim._open_in_place()
+        else:
+            claim._lock_folder(create=False)  # a folder a live process writes in place
+            claim._make_tmp()
     except BaseException:
         claim.release()
         raise
     return claim
+
 
 def jsonable(obj):
     """``obj`` made strict-JSON-safe: numpy scalars as Python numbers, tuples as lists,

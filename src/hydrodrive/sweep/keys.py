@@ -167,8 +167,13 @@ def check_value(key: KeyInfo, value: Any, where: str) -> float | str | bool:
     return x
 
 
-def override_text(key: str, value: Any) -> str:
-    """The ``--set`` text for an SI value: ``supply.ps=5000000.0``, ``simulation.model="x"``."""
+def override_text(key: str, value: Any, unit: str = "") -> str:
+    """The ``--set`` text for an SI value in `unit` (``""``/``"-"``: dimensionless or text):
+    ``supply.ps="5000000.0 Pa"``, ``simulation.rtol=1e-06``, ``simulation.model="x"``.
+
+    A finite number of a dimensional key carries its SI unit: the scenario layer refuses
+    bare numbers for such keys (docs/scenarios.md, "Units").
+    """
     if isinstance(value, bool):
         return f"{key}={'true' if value else 'false'}"
     if isinstance(value, str):
@@ -178,6 +183,8 @@ def override_text(key: str, value: Any) -> str:
         return f"{key}=nan"
     if math.isinf(x):
         return f"{key}={'inf' if x > 0 else '-inf'}"
+    if unit not in ("", "-"):
+        return f"{key}={json.dumps(f'{x!r} {unit}')}"
     return f"{key}={x!r}"
 
 
@@ -201,9 +208,13 @@ class CaseBuilder:
         self._drives: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
         self._size = cache_size
 
+    def _unit(self, key: str) -> str:
+        info = self.keys.get(key)
+        return info.unit if info is not None else ""
+
     def scenario(self, case: dict[str, Any]) -> Any:
         """The case's validated Scenario, through the scenario layer only (the reference)."""
-        return self.base.load(tuple(override_text(k, v) for k, v in case.items()))
+        return self.base.load(tuple(override_text(k, v, self._unit(k)) for k, v in case.items()))
 
     def build(self, case: dict[str, Any]) -> tuple[Any, Any, float, dict[str, Any]]:
         """``(drive, command, t_end [s], simulate() keyword arguments)`` for one case.
@@ -220,7 +231,7 @@ class CaseBuilder:
             if info is not None and info.drive_field is not None:
                 drive_changes[info.drive_field] = v
             else:
-                rest.append(override_text(k, v))
+                rest.append(override_text(k, v, self._unit(k)))
         tag = tuple(rest)
         sc = self._cache.get(tag)
         if sc is None:

@@ -154,7 +154,7 @@ def _check_anchors(infos: dict[str, KeyInfo], first: dict[str, Any], scenario: A
     base = Base.from_scenario(scenario)
     for name in infos:
         try:
-            base.load((override_text(name, first[name]),))
+            base.load((override_text(name, first[name], infos[name].unit),))
         except ParameterError as exc:
             msg = str(exc).replace(" (from --set)", "")
             raise ParameterError(f"space.{name}", first[name], msg) from None

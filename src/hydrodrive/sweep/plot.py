@@ -6,6 +6,7 @@ the dataset's SI values; the unit of every column comes from the dataset's marke
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -133,6 +134,8 @@ def plot_dataset(out: str | Path, x: str, y: str, *, hue: str | None = None,
         Heat-map colour column (then `hue` is not used).
     path : str or pathlib.Path, optional
         Figure file; default ``OUT/_plots/<y>_vs_<x>.png`` (or ``<z>_over_<x>_<y>.png``).
+        A figure inside `out` is listed by the folder's marker and written holding its
+        lock (so not while a sweep is writing there: docs/sweeps.md).
 
     Returns
     -------
@@ -144,8 +147,8 @@ def plot_dataset(out: str | Path, x: str, y: str, *, hue: str | None = None,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from hydrodrive._io import atomic_path
-    from hydrodrive.sweep.store import PLOTS, read_dataset, read_marker
+    from hydrodrive._io import atomic_write
+    from hydrodrive.sweep.store import PLOTS, claim, read_dataset, read_marker
 
     out = Path(out)
     df = read_dataset(out)
@@ -156,14 +159,16 @@ def plot_dataset(out: str | Path, x: str, y: str, *, hue: str | None = None,
     else:
         fig = line(df, x, y, units, hue=hue)
         name = f"{y}_vs_{x}.png"
-    if path is None:
-        (out / PLOTS).mkdir(exist_ok=True)
-        path = out / PLOTS / name
-    path = Path(path)
+    path = Path(os.path.abspath(out / PLOTS / name if path is None else path))
     fmt = path.suffix.lower().lstrip(".") or "png"
+    inside = Path(os.path.abspath(out)) in path.parents
     try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=fmt, dpi=120)
+        if inside:  # listed by the folder's marker, written while holding its lock
+            with claim(out, "keep") as c:
+                c.write(path.relative_to(os.path.abspath(out)).as_posix(),
+                        lambda tmp: fig.savefig(tmp, format=fmt, dpi=120))
+        else:
+            atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=120))
     finally:
         plt.close(fig)
     return path

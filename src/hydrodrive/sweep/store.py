@@ -1,59 +1,69 @@
 """The sweep's output folder: a Parquet dataset, one file per finished chunk, and a marker.
 
-``OUT/`` holds only files hydrodrive wrote:
+The folder rules are those of every hydrodrive output folder, applied by
+:func:`hydrodrive._io.claim_output_dir` in its in-place mode (the dataset grows chunk by
+chunk and survives its writer being killed, so it is never swapped in whole). ``OUT/``
+holds only files hydrodrive wrote:
 
-* ``_hydrodrive_sweep.json`` — the marker: this folder is a sweep dataset, with the hash of
-  the sweep definition (base scenario text, overrides, the resolved cases, metrics, options,
-  traces). ``--resume`` runs only against the same hash.
-* ``_hydrodrive_sweep.lock`` — held (``flock``) by the process writing the sweep; a second
-  writer is refused. The operating system releases it when that process dies.
+* ``.hydrodrive-output`` — the marker: it lists every file of the folder (each chunk is
+  listed before it appears), says this is a sweep dataset and holds the hash of the sweep
+  definition (base scenario text, overrides, the resolved cases, metrics, options,
+  traces), the units and the sweep file. ``--resume`` runs only against the same hash.
+* ``.hydrodrive-lock`` — held (``flock``) by the process writing the sweep; a second writer
+  is refused (so is a ``hydrodrive run`` or a second sweep into the same folder, which also
+  share the lock beside the folder). The operating system releases it when that process
+  dies.
 * ``cases-<first>-<last>.parquet`` — one per finished chunk, written atomically (a temporary
-  ``.cases-...`` file renamed into place). ``pandas.read_parquet(OUT)`` and
+  ``.cases-...`` file renamed into place; a leftover of a killed write is removed when the
+  folder is claimed again). ``pandas.read_parquet(OUT)`` and
   ``dask.dataframe.read_parquet(OUT)`` read the folder: files starting with ``_`` or ``.``
   are not part of the dataset.
 * ``_plots/`` — figures of ``hydrodrive sweep plot``.
 
-A folder holding anything else is refused (never deleted), ``--force`` included.
+A folder holding anything else is refused (never deleted), ``--force`` included; ``--force``
+deletes only the files the marker lists.
 """
 
 from __future__ import annotations
 
-import contextlib
-import json
 import os
 import re
-import time
 from pathlib import Path
 from typing import Any
 
+from hydrodrive._io import (
+    DIR_LOCK,
+    OUTPUT_MARKER,
+    OutputClaim,
+    _read_json,
+    check_output_dir,
+    claim_output_dir,
+)
 from hydrodrive.errors import ParameterError
 
 __all__ = ["MARKER", "Store", "check_out", "read_dataset"]
 
-MARKER = "_hydrodrive_sweep.json"
-LOCK = "_hydrodrive_sweep.lock"
+MARKER = OUTPUT_MARKER
+LOCK = DIR_LOCK
 PLOTS = "_plots"
+KIND = "sweep"
 _CHUNK = re.compile(r"^cases-\d{7}-\d{7}\.parquet$")
-_TEMP = re.compile(r"^\.cases-\d{7}-\d{7}\.parquet\..*$|^\._hydrodrive_sweep\.json\..*$")
-KIND = "hydrodrive-sweep"
-
-
-def _ours(name: str) -> bool:
-    return bool(name in (MARKER, LOCK, PLOTS) or _CHUNK.match(name) or _TEMP.match(name))
+#: temporary files of chunk writes (what ``hydrodrive._io.atomic_path`` names them)
+TEMPORARY = (".cases-???????-???????.parquet.*",)
 
 
 def read_marker(out: Path) -> dict[str, Any] | None:
     """The marker's content, or None when there is none (or it is not a sweep's)."""
-    try:
-        data = json.loads((out / MARKER).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) and data.get("kind") == KIND else None
+    data = _read_json(Path(out) / MARKER)
+    return data if data.get("kind") == KIND and "hash" in data else None
 
 
 def check_out(out: Path, digest: str, *, resume: bool, force: bool) -> str:
     """Decide what to do with `out`, touching nothing: ``"new"``, ``"resume"`` or
     ``"replace"``.
+
+    The folder rules (a file in the way, anything hydrodrive did not write, the current
+    folder, not writable) are :func:`hydrodrive._io.check_output_dir`'s.
 
     Raises
     ------
@@ -63,26 +73,22 @@ def check_out(out: Path, digest: str, *, resume: bool, force: bool) -> str:
     """
     if resume and force:
         raise ParameterError("--resume", "--force", "give one of --resume and --force")
-    if out.is_symlink() or (out.exists() and not out.is_dir()):
-        raise ParameterError("output", str(out), "exists and is not a folder; choose "
-                             "another -o (it is never replaced, not even with --force)")
+    check_output_dir(out, force=True, kind=KIND)  # the sweep decides below what --force does
     if not out.exists():
         if resume:
             raise ParameterError("output", str(out), "does not exist: nothing to resume "
                                  "(run without --resume)")
         return "new"
-    names = sorted(os.listdir(out))
-    foreign = [n for n in names if not _ours(n)]
     marker = read_marker(out)
-    if foreign or (names and marker is None and any(_CHUNK.match(n) for n in names)):
-        shown = ", ".join(foreign[:5]) + (" ..." if len(foreign) > 5 else "")
-        raise ParameterError("output", str(out), "holds files that are not a hydrodrive "
-                             f"sweep's ({shown or 'no marker ' + MARKER}); choose another "
-                             "-o (nothing there is deleted, not even with --force)")
     if marker is None:
         if resume:
             raise ParameterError("output", str(out), "holds no sweep to resume")
-        return "new"
+        if not os.listdir(out):
+            return "new"
+        if not force:
+            raise ParameterError("output", str(out), "holds another hydrodrive output; use "
+                                 "--force to replace it, or choose another -o")
+        return "replace"
     if resume:
         if marker.get("hash") != digest:
             raise ParameterError(
@@ -97,6 +103,15 @@ def check_out(out: Path, digest: str, *, resume: bool, force: bool) -> str:
     return "replace"
 
 
+def claim(out: Path, mode: str, marker: dict[str, Any] | None = None) -> OutputClaim:
+    """Take the sweep folder `out` in place (mode from :func:`check_out`, or ``"keep"`` to
+    add a figure): locked until released, a fresh marker unless it is resumed or kept."""
+    return claim_output_dir(out, force=mode == "replace", kind=KIND, in_place=True,
+                            keep=mode in ("resume", "keep"),
+                            meta=None if mode in ("resume", "keep") else marker,
+                            temporary=TEMPORARY)
+
+
 class Store:
     """An open, locked sweep folder: writes chunk files, lists the finished cases.
 
@@ -108,72 +123,18 @@ class Store:
         self.out = Path(out)
         self.schema = schema
         self.marker = marker
-        self._lock_fd: int | None = None
+        self._claim: OutputClaim | None = None
 
     @classmethod
     def open(cls, out: Path, mode: str, schema: Any, marker: dict[str, Any]) -> Store:
         """Create or reopen `out` (mode from :func:`check_out`) and take its lock."""
-        out = Path(out)
-        created = not out.exists()
-        out.mkdir(parents=True, exist_ok=True)
         store = cls(out, schema, marker)
-        try:
-            store._lock()
-            if mode == "new" and read_marker(out) is not None:
-                raise ParameterError("output", str(out), "another sweep was written there "
-                                     "meanwhile; use --resume, --force or another -o")
-            if mode == "replace":
-                store._clear()
-            if mode in ("new", "replace"):
-                from hydrodrive._io import atomic_write_text
-
-                atomic_write_text(out / MARKER, json.dumps(marker, indent=2) + "\n")
-            store._remove_temps()
-        except BaseException:
-            store.close()
-            if created:
-                with contextlib.suppress(OSError):
-                    os.remove(out / LOCK)
-                    out.rmdir()
-            raise
+        store._claim = claim(store.out, mode, marker)
+        if mode == "resume" and (read_marker(store.out) or {}).get("hash") != marker["hash"]:
+            store.close()  # replaced by another sweep between check_out and the lock
+            raise ParameterError("--resume", str(store.out), "another sweep was written "
+                                 "there meanwhile; use --force or another -o")
         return store
-
-    def _lock(self) -> None:
-        import fcntl
-
-        fd = os.open(self.out / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            try:
-                holder = os.read(fd, 64).decode(errors="replace").strip() or "?"
-            finally:
-                os.close(fd)
-            raise ParameterError("output", str(self.out), "is being written by another "
-                                 f"sweep (process {holder}); wait for it, or choose another "
-                                 "-o") from None
-        os.ftruncate(fd, 0)
-        os.write(fd, f"{os.getpid()}\n".encode())
-        self._lock_fd = fd
-
-    def _clear(self) -> None:
-        """Remove this folder's previous sweep (only files matching hydrodrive's names)."""
-        import shutil
-
-        for name in os.listdir(self.out):
-            if name == LOCK or not _ours(name):
-                continue
-            p = self.out / name
-            if name == PLOTS:
-                shutil.rmtree(p, ignore_errors=True)
-            else:
-                p.unlink()
-
-    def _remove_temps(self) -> None:
-        for name in os.listdir(self.out):
-            if _TEMP.match(name):
-                with contextlib.suppress(FileNotFoundError):
-                    (self.out / name).unlink()
 
     def done(self) -> set[int]:
         """Case ids already in the dataset (from the chunk files)."""
@@ -187,24 +148,21 @@ class Store:
         return ids
 
     def write(self, rows: list[dict[str, Any]]) -> Path:
-        """Write one finished chunk atomically; returns its path."""
+        """Write one finished chunk atomically (listed by the marker); returns its path."""
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        from hydrodrive._io import atomic_path
-
+        if self._claim is None:
+            raise RuntimeError("the store is closed")
         ids = [r["case_id"] for r in rows]
-        path = self.out / f"cases-{min(ids):07d}-{max(ids):07d}.parquet"
         table = pa.Table.from_pylist(rows, schema=self.schema)
-        with atomic_path(path) as tmp:
-            pq.write_table(table, tmp)
-        return path
+        return self._claim.write(f"cases-{min(ids):07d}-{max(ids):07d}.parquet",
+                                 lambda tmp: pq.write_table(table, tmp))
 
     def close(self) -> None:
-        if self._lock_fd is not None:
-            with contextlib.suppress(OSError):
-                os.close(self._lock_fd)
-            self._lock_fd = None
+        if self._claim is not None:
+            self._claim.release()
+            self._claim = None
 
     def __enter__(self) -> Store:
         return self
@@ -234,8 +192,7 @@ def read_dataset(out: str | os.PathLike[str]) -> Any:
 
 def marker_for(digest: str, n_cases: int, units: dict[str, str], source: str | None
                ) -> dict[str, Any]:
-    from hydrodrive import __version__
-
-    return {"kind": KIND, "format": 1, "hash": digest, "n_cases": n_cases, "units": units,
-            "sweep_file": source, "hydrodrive_version": __version__,
-            "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    """The sweep's fields of the marker (``hydrodrive._io`` adds the folder's: the kind,
+    the files, the version, the times)."""
+    return {"format": 2, "hash": digest, "n_cases": n_cases, "units": units,
+            "sweep_file": source}

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 
 from hydrodrive.errors import ParameterError
@@ -97,3 +98,103 @@ def test_second_writer_refused(tmp_path):
     # the lock dies with its process
     with Store.open(out, "resume", SCHEMA, marker_for("abc", 4, {}, None)):
         pass
+
+
+# ------------------------------------------- the folder rules are hydrodrive._io's, in place
+def test_every_chunk_is_listed_by_the_marker_before_it_appears(tmp_path, monkeypatch):
+    from hydrodrive import _io
+
+    out = tmp_path / "out"
+    seen = []
+    real = pq.write_table
+
+    def spy(table, where):  # called with the temporary path, before the rename
+        seen.append(json.loads((out / MARKER).read_text())["files"])
+        assert not (out / "cases-0000001-0000001.parquet").exists()
+        real(table, where)
+
+    with _open(out) as st:
+        st.write([{"case_id": 0, "status": "ok", "validity": ""}])
+        monkeypatch.setattr(pq, "write_table", spy)
+        st.write([{"case_id": 1, "status": "ok", "validity": ""}])
+    assert "cases-0000001-0000001.parquet" in seen[0]
+    marker = json.loads((out / MARKER).read_text())
+    assert marker["kind"] == "sweep" and marker["written_by"] == "hydrodrive"
+    assert set(marker["files"]) == {LOCK, "cases-0000000-0000000.parquet",
+                                    "cases-0000001-0000001.parquet"}
+    assert _io.foreign_entries(out) == []
+
+
+def test_a_failed_chunk_write_is_not_listed_and_leaves_no_temporary(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+
+    def full_disk(table, where):
+        Path(where).write_bytes(b"PAR1 half")
+        raise OSError(28, "No space left on device")
+
+    with _open(out) as st:
+        monkeypatch.setattr(pq, "write_table", full_disk)
+        with pytest.raises(OSError, match="No space left"):
+            st.write([{"case_id": 5, "status": "ok", "validity": ""}])
+    assert sorted(os.listdir(out)) == sorted([LOCK, MARKER])
+    assert "cases-0000005-0000005.parquet" not in json.loads((out / MARKER).read_text())["files"]
+
+
+def test_one_lock_per_destination_with_hydrodrive_run(tmp_path):
+    """A sweep into a folder a `hydrodrive run` is writing (and the reverse) fails at once."""
+    from hydrodrive import _io
+
+    out = tmp_path / "out"
+    with _io.claim_output_dir(out, False, "run"):
+        mode = check_out(out, "abc", resume=False, force=False)
+        with pytest.raises(ParameterError, match="being written by another hydrodrive run"):
+            _open(out, "abc", mode)
+    assert not out.exists() and os.listdir(tmp_path) == []
+    with _open(out):
+        with pytest.raises(ParameterError, match="being written by another sweep"):
+            _io.claim_output_dir(out, True, "run")
+    # a finished sweep folder is hydrodrive's own: `run --force` replaces only its files
+    (tmp_path / "keep.txt").write_text("beside, not inside")
+    with _io.claim_output_dir(out, True, "run") as claim:
+        _io.atomic_write_text(claim.tmp / "summary.json", "{}")
+        claim.commit(["summary.json"])
+    assert sorted(os.listdir(out)) == [".hydrodrive-output", "summary.json"]
+    assert sorted(os.listdir(tmp_path)) == ["keep.txt", "out"]
+
+
+def test_leftovers_of_a_killed_sweep_are_removed_on_resume(tmp_path):
+    out = tmp_path / "out"
+    root = str(Path(__file__).resolve().parents[1])
+    code = (f"import os, sys; from pathlib import Path; sys.path.insert(0, {root!r})\n"
+            "import tests.test_sweep_store as t\n"
+            f"st = t._open(Path({str(out)!r}))\n"
+            "st.write([{'case_id': 0, 'status': 'ok', 'validity': ''}])\n"
+            "Path(st.out, '.cases-0000001-0000001.parquet.k1ll3d.parquet').write_bytes(b'ha')\n"
+            "Path(st.out, '..hydrodrive-output.k1ll3d.tmp').write_bytes(b'{')\n"
+            "os.kill(os.getpid(), 9)\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True)
+    assert proc.returncode == -9, proc.stderr
+    assert any(n.startswith(".hydrodrive-lock-") for n in os.listdir(tmp_path))  # stale
+    assert check_out(out, "abc", resume=True, force=False) == "resume"
+    with Store.open(out, "resume", SCHEMA, marker_for("abc", 4, {}, None)) as st:
+        assert st.done() == {0}
+        assert sorted(os.listdir(out)) == sorted([LOCK, MARKER, "cases-0000000-0000000.parquet"])
+    assert os.listdir(tmp_path) == ["out"]  # the dead sweep's lock beside it is gone too
+
+
+def test_figures_are_listed_and_kept_by_resume_and_removed_by_force(tmp_path):
+    from hydrodrive.sweep.store import claim
+
+    out = tmp_path / "out"
+    with _open(out) as st:
+        st.write([{"case_id": 0, "status": "ok", "validity": ""}])
+    with claim(out, "keep") as c:
+        c.write("_plots/a.png", lambda tmp: tmp.write_bytes(b"png"))
+    assert json.loads((out / MARKER).read_text())["hash"] == "abc"  # kept by the figure
+    assert check_out(out, "abc", resume=True, force=False) == "resume"
+    with Store.open(out, "resume", SCHEMA, marker_for("abc", 4, {}, None)) as st:
+        assert (out / "_plots" / "a.png").read_bytes() == b"png"
+    assert check_out(out, "xyz", resume=False, force=True) == "replace"
+    with _open(out, "xyz", "replace"):
+        pass
+    assert sorted(os.listdir(out)) == sorted([LOCK, MARKER])

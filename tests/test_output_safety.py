@@ -312,3 +312,65 @@ def test_sub_folders_listed_by_the_marker_are_replaced(tmp_path: Path) -> None:
         _io.claim_output_dir(out, True, "sweep")
     assert (out / "runs" / "0002" / "notes.txt").read_text() == "mine"
     assert hidden(tmp_path) == []
+
+
+# ------------------------------------------- folders written in place (sweep datasets)
+def test_in_place_keep_extends_and_never_deletes_a_users_file(tmp_path: Path) -> None:
+    from hydrodrive.errors import ParameterError
+
+    out = tmp_path / "data"
+    with _io.claim_output_dir(out, False, "sweep", in_place=True, meta={"hash": "h"}) as claim:
+        claim.write("a/1.bin", lambda tmp: tmp.write_bytes(b"1"))
+    with pytest.raises(ParameterError, match="use --force"):
+        _io.claim_output_dir(out, False, "sweep", in_place=True)  # neither keep nor force
+    with _io.claim_output_dir(out, False, "sweep", in_place=True, keep=True) as claim:
+        claim.write("a/2.bin", lambda tmp: tmp.write_bytes(b"2"))
+    marker = json.loads((out / ".hydrodrive-output").read_text())
+    assert marker["hash"] == "h" and marker["files"] == [".hydrodrive-lock", "a/", "a/1.bin",
+                                                         "a/2.bin"]
+    assert _io.foreign_entries(out) == [] and hidden(tmp_path) == []
+    (out / "a" / "mine.txt").write_text("mine")
+    before = snapshot(out)
+    for keep, force in [(True, False), (False, True)]:
+        with pytest.raises(ParameterError, match="a/mine.txt"):
+            _io.claim_output_dir(out, force, "sweep", in_place=True, keep=keep)
+        assert snapshot(out) == before
+    os.unlink(out / "a" / "mine.txt")
+    with _io.claim_output_dir(out, True, "sweep", in_place=True):  # --force: a fresh folder
+        pass
+    assert sorted(os.listdir(out)) == [".hydrodrive-lock", ".hydrodrive-output"]
+
+
+def test_in_place_api_misuse_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="in_place"):
+        _io.claim_output_dir(tmp_path / "o", keep=True)
+    with _io.claim_output_dir(tmp_path / "p", kind="sweep", in_place=True) as claim:
+        with pytest.raises(ValueError, match="relative"):
+            claim.write("../escape.txt", lambda tmp: None)
+        with pytest.raises(RuntimeError, match="never swapped"):
+            claim.commit([])
+    assert not (tmp_path / "escape.txt").exists()
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() != 0, reason="a bind mount needs root")
+def test_a_folder_written_in_place_is_locked_by_whatever_path(tmp_path: Path) -> None:
+    """The folder's own lock: through a bind mount (another path to the same folder) a
+    second writer, or a run replacing the folder, is refused while the sweep is alive."""
+    from hydrodrive.errors import ParameterError
+
+    real, alias = tmp_path / "real", tmp_path / "alias"
+    real.mkdir()
+    alias.mkdir()
+    if subprocess.run(["mount", "--bind", str(real), str(alias)],
+                      capture_output=True).returncode != 0:
+        pytest.skip("cannot bind-mount here")
+    try:
+        with _io.claim_output_dir(real / "out", False, "sweep", in_place=True):
+            for keep, force, in_place in [(True, False, True), (False, True, False)]:
+                with pytest.raises(ParameterError, match="being written by another sweep"):
+                    _io.claim_output_dir(alias / "out", force, "sweep" if in_place else "run",
+                                         in_place=in_place, keep=keep)
+        with _io.claim_output_dir(alias / "out", False, "sweep", in_place=True, keep=True):
+            pass  # released: free again
+    finally:
+        subprocess.run(["umount", "-l", str(alias)], capture_output=True)

@@ -374,3 +374,16 @@ def test_a_folder_written_in_place_is_locked_by_whatever_path(tmp_path: Path) ->
             pass  # released: free again
     finally:
         subprocess.run(["umount", "-l", str(alias)], capture_output=True)
+
+
+def test_a_marker_listing_a_huge_sweep_is_still_read(tmp_path: Path) -> None:
+    """10 million cases in chunks of 250: 40,000 names, a marker of about 1.5 MB."""
+    out = tmp_path / "big"
+    names = [f"cases-{i:07d}-{i + 249:07d}.parquet" for i in range(0, 10_000_000, 250)]
+    with _io.claim_output_dir(out, False, "sweep", in_place=True) as claim:
+        claim.record(names)
+        claim.write(names[-1], lambda tmp: tmp.write_bytes(b"PAR1"))
+    assert (out / ".hydrodrive-output").stat().st_size > 1 << 20
+    assert _io.foreign_entries(out) == []
+    with _io.claim_output_dir(out, False, "sweep", in_place=True, keep=True) as claim:
+        assert len(claim.files) == len(names) + 1

@@ -24,9 +24,9 @@ from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path, PurePosixPath
 
 __all__ = [
-    "DIR_LOCK", "OUTPUT_MARKER", "OutputClaim", "atomic_path", "atomic_write", "atomic_write_bytes",
-    "atomic_write_text", "check_output_dir", "claim_output_dir", "clean_stale",
-    "foreign_entries", "jsonable",
+    "DIR_LOCK", "OUTPUT_MARKER", "OutputClaim", "atomic_path", "atomic_write",
+    "atomic_write_bytes", "atomic_write_text", "check_output_dir", "claim_output_dir",
+    "clean_stale", "foreign_entries", "jsonable", "read_output_marker",
 ]
 
 
@@ -217,13 +217,24 @@ def _owner_info(kind: str, dest: Path) -> bytes:
                             "%Y-%m-%dT%H:%M:%S%z")}) + "\n").encode()
 
 
-def _read_json(path: Path) -> dict:
+def _read_json(path: Path, limit: int = 1 << 20) -> dict:
     try:
         with open(path, "rb") as fh:
-            data = json.loads(fh.read(1 << 20) or b"{}")
+            data = json.loads(fh.read(limit) or b"{}")
     except (OSError, ValueError):
         return {}
     return data if isinstance(data, dict) else {}
+
+
+#: largest marker read: 64 MiB, the names of about 1.5 million files (a sweep lists its chunks)
+_MARKER_LIMIT = 1 << 26
+
+
+def read_output_marker(out: str | os.PathLike[str]) -> dict:
+    """The ``.hydrodrive-output`` marker of folder `out` as a dict (``{}`` when there is
+    none, or it is not a JSON object)."""
+    path = Path(out) / OUTPUT_MARKER
+    return _read_json(path, _MARKER_LIMIT) if path.is_file() else {}
 
 
 def _pid_alive(info: dict) -> bool:
@@ -294,7 +305,7 @@ def clean_stale(parent: str | os.PathLike[str]) -> list[Path]:
 
 def _own_names(out: Path) -> set[str] | None:
     """Names hydrodrive wrote into `out` (from its marker or a legacy index), or None."""
-    marker = _read_json(out / OUTPUT_MARKER) if (out / OUTPUT_MARKER).is_file() else None
+    marker = read_output_marker(out) if (out / OUTPUT_MARKER).is_file() else None
     if marker is not None:
         files = marker.get("files")
         if isinstance(files, list) and all(isinstance(f, str) for f in files):
@@ -589,8 +600,7 @@ class OutputClaim:
                 pass
         try:
             self._lock_folder(create=True)
-            marker_path = self.dest / OUTPUT_MARKER
-            old = _read_json(marker_path) if marker_path.is_file() else {}
+            old = read_output_marker(self.dest)
             self.temporary = list(dict.fromkeys([*self.temporary,
                                                  *_globs(old.get("temporary"))]))
             if self.keep:

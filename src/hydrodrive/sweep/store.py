@@ -35,9 +35,9 @@ from hydrodrive._io import (
     DIR_LOCK,
     OUTPUT_MARKER,
     OutputClaim,
-    _read_json,
     check_output_dir,
     claim_output_dir,
+    read_output_marker,
 )
 from hydrodrive.errors import ParameterError
 
@@ -54,7 +54,7 @@ TEMPORARY = (".cases-???????-???????.parquet.*",)
 
 def read_marker(out: Path) -> dict[str, Any] | None:
     """The marker's content, or None when there is none (or it is not a sweep's)."""
-    data = _read_json(Path(out) / MARKER)
+    data = read_output_marker(out)
     return data if data.get("kind") == KIND and "hash" in data else None
 
 

@@ -336,6 +336,10 @@ def test_in_place_keep_extends_and_never_deletes_a_users_file(tmp_path: Path) ->
             _io.claim_output_dir(out, force, "sweep", in_place=True, keep=keep)
         assert snapshot(out) == before
     os.unlink(out / "a" / "mine.txt")
+    before = snapshot(out)
+    with _io.claim_output_dir(out, True, "run"):
+        pass  # a run that fails before its commit leaves the folder, its lock file included
+    assert snapshot(out) == before
     with _io.claim_output_dir(out, True, "sweep", in_place=True):  # --force: a fresh folder
         pass
     assert sorted(os.listdir(out)) == [".hydrodrive-lock", ".hydrodrive-output"]

@@ -483,9 +483,10 @@ def check_output_dir(path: str | os.PathLike[str], force: bool, kind: str = "run
     return out
 
 
-def _lock_file(path: Path, info: bytes, create: bool = True) -> int | None:
+def _lock_file(path: Path, info: bytes | None, create: bool = True) -> int | None:
     """Lock file `path` exclusively (creating it unless `create` is false) and write `info`
-    (the owner) into it; return its descriptor, or None when another process holds it.
+    (the owner; None: leave the file as it is) into it; return its descriptor, or None when
+    another process holds it.
 
     Raises FileNotFoundError when `create` is false and there is no such file.
     """
@@ -508,8 +509,9 @@ def _lock_file(path: Path, info: bytes, create: bool = True) -> int | None:
             if not same:
                 os.close(fd)
                 continue
-        os.ftruncate(fd, 0)
-        os.write(fd, info)
+        if info is not None:
+            os.ftruncate(fd, 0)
+            os.write(fd, info)
         return fd
 
 
@@ -568,7 +570,8 @@ class OutputClaim:
         that a folder a live process writes into is never swapped away, by whatever path."""
         path = self.dest / DIR_LOCK
         try:
-            fd = _lock_file(path, _owner_info(self.kind, self.dest), create=create)
+            info = _owner_info(self.kind, self.dest) if create else None  # not ours to edit
+            fd = _lock_file(path, info, create=create)
         except (FileNotFoundError, NotADirectoryError):
             return
         if fd is None:

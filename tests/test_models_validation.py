@@ -21,8 +21,6 @@ import numpy as np
 import pytest
 
 import hydrodrive as hd
-from hydrodrive.models import layout as L
-from hydrodrive.models.rhs import outputs_many, rhs
 from hydrodrive.models.system import build
 from hydrodrive.physics.fluid import bulk_modulus
 from hydrodrive.reproduce import cases
@@ -198,25 +196,27 @@ def test_chamber_equations_pointwise_from_the_rhs():
     system = build(BASE, hd.commands.sine(6.0, 3.0), model="fundamental")
     cyl, fl = BASE.cylinder, BASE.fluid
     for _ in range(300):
-        y = np.zeros(L.N_STATES)
-        y[L.S_XS] = rng.uniform(-2.5e-4, 2.5e-4)
-        y[L.S_X] = rng.uniform(0.0, cyl.stroke)
-        y[L.S_V] = rng.uniform(-0.3, 0.3)
-        y[L.S_PA], y[L.S_PB] = rng.uniform(-0.9e5, 80e5, 2)
+        ixs, ix, iv = (system.state_index(*k) for k in
+                       (("lag", "xs"), ("load", "x"), ("load", "v")))
+        ip1, ip2 = system.state_index("chambers", "p1"), system.state_index("chambers", "p2")
+        y = np.zeros(system.n_states)
+        y[ixs] = rng.uniform(-2.5e-4, 2.5e-4)
+        y[ix] = rng.uniform(0.0, cyl.stroke)
+        y[iv] = rng.uniform(-0.3, 0.3)
+        y[ip1], y[ip2] = rng.uniform(-0.9e5, 80e5, 2)
         t = rng.uniform(0, 1)
-        dy = np.empty(L.N_STATES)
-        rhs(t, t, y, *system.args, dy)
-        out = outputs_many(np.array([t]), np.array([t]), y[None, :], system.P, system.IP,
-                           system.terms, system.table, system.ctrl)[0]
-        q1, q2 = out[L.O_Q1], out[L.O_Q2]
-        v1 = cyl.v01 + cyl.a1 * y[L.S_X]
-        v2 = cyl.v02 + cyl.a2 * (cyl.stroke - y[L.S_X])
-        b1 = bulk_modulus(y[L.S_PA], fl.bulk, fl.air_fraction, fl.p_cav)
-        b2 = bulk_modulus(y[L.S_PB], fl.bulk, fl.air_fraction, fl.p_cav)
-        scale = abs(q1) + abs(q2) + cyl.a1 * abs(y[L.S_V])
-        assert v1 / b1 * dy[L.S_PA] == pytest.approx(q1 - cyl.a1 * y[L.S_V], abs=1e-12 * scale)
-        assert v2 / b2 * dy[L.S_PB] == pytest.approx(cyl.a2 * y[L.S_V] - q2, abs=1e-12 * scale)
-        assert dy[L.S_X] == y[L.S_V]
+        dy = np.empty(system.n_states)
+        system.rhs(t, t, y, system.args, dy)
+        out = system.outputs_many(np.array([t]), np.array([t]), y[None, :])[0]
+        q1, q2 = out[system.outputs.index("q1")], out[system.outputs.index("q2")]
+        v1 = cyl.v01 + cyl.a1 * y[ix]
+        v2 = cyl.v02 + cyl.a2 * (cyl.stroke - y[ix])
+        b1 = bulk_modulus(y[ip1], fl.bulk, fl.air_fraction, fl.p_cav)
+        b2 = bulk_modulus(y[ip2], fl.bulk, fl.air_fraction, fl.p_cav)
+        scale = abs(q1) + abs(q2) + cyl.a1 * abs(y[iv])
+        assert v1 / b1 * dy[ip1] == pytest.approx(q1 - cyl.a1 * y[iv], abs=1e-12 * scale)
+        assert v2 / b2 * dy[ip2] == pytest.approx(cyl.a2 * y[iv] - q2, abs=1e-12 * scale)
+        assert dy[ix] == y[iv]
 
 
 # ------------------------------------------------------------------------ end stops (7)

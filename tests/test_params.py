@@ -44,6 +44,7 @@ ARCHITECTURE_TABLE = [
     ("valve.order", "-", 1),
     ("valve.wn", "rad/s", 2 * math.pi * 100),
     ("valve.zeta", "-", 0.7),
+    ("valve.stages", "-", None),
     ("ports.w", "m", 11.35e-3),
     ("ports.underlap", "m", 4.5e-6),
     ("ports.laps", "m", None),

@@ -53,9 +53,18 @@ __all__ = [
 P_VACUUM = -101325.0
 
 
-def _f(default: Any, unit: str, doc: str) -> Any:
-    """A dataclass field carrying its unit and description as metadata."""
-    return field(default=default, metadata={"unit": unit, "doc": doc})
+_BOUND_KEYS = ("gt", "ge", "lt", "le")
+
+
+def _f(default: Any, unit: str, doc: str, **bounds: Any) -> Any:
+    """A dataclass field carrying its unit, description and bounds as metadata.
+
+    ``bounds``: any of ``gt``, ``ge``, ``lt``, ``le`` (a number, or the name of another field
+    of the same component whose value is the bound), and ``why`` (the reason for a bound,
+    shown in the error message and in :func:`field_specs`). A field with bounds is checked by
+    :meth:`_Component._check_declared`.
+    """
+    return field(default=default, metadata={"unit": unit, "doc": doc, **bounds})
 
 
 # --------------------------------------------------------------------------------- checks
@@ -129,6 +138,34 @@ class _Component:
             raise
         self._set(name, value)
 
+    def _check_declared(self) -> None:
+        """Check every field whose metadata declares bounds (numbers or other fields); a field
+        bounded by another field is checked after the fields with numeric bounds."""
+        fields_ = sorted(dataclasses.fields(self),  # type: ignore[arg-type]
+                         key=lambda f: any(isinstance(f.metadata.get(k), str)
+                                           for k in _BOUND_KEYS))
+        for f in fields_:
+            md = f.metadata
+            if not any(k in md for k in _BOUND_KEYS) and not md.get("real"):
+                continue
+            if getattr(self, f.name) is None and f.default is None:
+                continue  # an optional field left unset
+            bounds: dict[str, float] = {}
+            why = ""
+            for k in _BOUND_KEYS:
+                if k in md:
+                    b = md[k]
+                    if isinstance(b, str):
+                        bounds[k] = getattr(self, b)
+                        op = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}[k]
+                        why = (f"must be {op} {self._name}.{b} = {getattr(self, b):g} "
+                               f"{md['unit']}")
+                    else:
+                        bounds[k] = b
+            if "why" in md:
+                why = f"{_bounds_text(bounds)} ({md['why']})" if bounds else md["why"]
+            self._check(f.name, why, **bounds)
+
     @classmethod
     def field_names(cls) -> list[str]:
         """Names of the fields, in declaration order."""
@@ -196,6 +233,11 @@ class _Component:
         return cls(**dict(d))
 
 
+def _bounds_text(bounds: Mapping[str, float]) -> str:
+    ops = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+    return "must be " + " and ".join(f"{ops[k]} {v:g}" for k, v in bounds.items())
+
+
 def _unit_of(cls: type, name: str) -> str:
     return {f.name: f.metadata["unit"] for f in dataclasses.fields(cls)}[name]
 
@@ -221,23 +263,34 @@ class Valve(_Component):
         Natural frequency for ``order=2`` [rad/s]; > 0.
     zeta : float
         Damping ratio for ``order=2`` [-]; > 0.
+    stages : tuple of str or None
+        Spool stages in series [-]: None (one stage, from ``order``), ``("lag",)``,
+        ``("second-order",)`` or ``("lag", "second-order")`` — a first-order pilot lag
+        (``tau``) driving a second-order main spool (``wn``, ``zeta``), as two-stage
+        servovalves and Hopsan's 4/3 servovalve have.
     """
 
     _name: ClassVar[str] = "valve"
 
-    ka: float = _f(4e-3, "A/V", "amplifier gain (eq 4)")
-    ks: float = _f(6.35e-3, "m/A", "spool gain (eq 3)")
-    tau: float = _f(5e-3, "s", "first-order time constant (eq 3, 5)")
-    stroke: float = _f(2.54e-4, "m", "spool travel limit +/- (commanded position is clipped)")
+    ka: float = _f(4e-3, "A/V", "amplifier gain (eq 4)", gt=0.0)
+    ks: float = _f(6.35e-3, "m/A", "spool gain (eq 3)", gt=0.0)
+    tau: float = _f(5e-3, "s", "first-order time constant (eq 3, 5)", gt=0.0)
+    stroke: float = _f(2.54e-4, "m", "spool travel limit +/- (commanded position is clipped)",
+                       gt=0.0)
     order: int = _f(1, "-", "spool dynamics order: 1 (eq 5) or 2 (eq 2 form)")
-    wn: float = _f(2 * math.pi * 100, "rad/s", "natural frequency of the spool, order 2")
-    zeta: float = _f(0.7, "-", "damping ratio of the spool, order 2")
+    wn: float = _f(2 * math.pi * 100, "rad/s", "natural frequency of the second-order spool",
+                   gt=0.0)
+    zeta: float = _f(0.7, "-", "damping ratio of the second-order spool", gt=0.0)
+    stages: tuple[str, ...] | None = _f(
+        None, "-", "spool stages in series: None (from order), ('lag',), ('second-order',) "
+        "or ('lag', 'second-order')")
+
+    #: The spool-stage chains a valve may have (docs/models.md, "Valve").
+    STAGE_CHAINS: ClassVar[tuple[tuple[str, ...], ...]] = (
+        ("lag",), ("second-order",), ("lag", "second-order"))
 
     def __post_init__(self) -> None:
-        self._check("ka", gt=0.0)
-        self._check("ks", gt=0.0)
-        self._check("tau", gt=0.0)
-        self._check("stroke", gt=0.0)
+        self._check_declared()
         order = self.order
         if (
             isinstance(order, bool)
@@ -247,8 +300,25 @@ class Valve(_Component):
         ):
             raise ParameterError("valve.order", order, "must be 1 or 2", "-")
         self._set("order", int(order))
-        self._check("wn", gt=0.0)
-        self._check("zeta", gt=0.0)
+        if self.stages is not None:
+            st = self.stages
+            chain = tuple(st) if isinstance(st, list | tuple) else None
+            if chain not in self.STAGE_CHAINS:
+                raise ParameterError(
+                    "valve.stages", st, "must be None or one of " + ", ".join(
+                        repr(c) for c in self.STAGE_CHAINS), "-")
+            if self.order == 2 and "second-order" not in chain:
+                raise ParameterError("valve.order", 2, "contradicts valve.stages = "
+                                     f"{chain!r} (which has no second-order stage)", "-")
+            self._set("stages", chain)
+
+    @property
+    def chain(self) -> tuple[str, ...]:
+        """The spool stages in effect [-]: ``stages``, or ``("lag",)`` for order 1 and
+        ``("second-order",)`` for order 2."""
+        if self.stages is not None:
+            return self.stages
+        return ("lag",) if self.order == 1 else ("second-order",)
 
     @property
     def gain(self) -> float:
@@ -314,18 +384,18 @@ class Ports(_Component):
 
     _name: ClassVar[str] = "ports"
 
-    w: float = _f(11.35e-3, "m", "area gradient (pi*D for a full annular port)")
-    underlap: float = _f(4.5e-6, "m", "symmetric lap: >0 underlap, 0 zero lap, <0 overlap")
+    w: float = _f(11.35e-3, "m", "area gradient (pi*D for a full annular port)", gt=0.0)
+    underlap: float = _f(4.5e-6, "m", "symmetric lap: >0 underlap, 0 zero lap, <0 overlap",
+                         real=True)
     laps: tuple[float, float, float, float] | None = _f(
         None, "m", "optional per-edge laps (P->A, B->T, A->T, P->B), override underlap"
     )
     radial_clearance: float = _f(
-        0.0, "m", "spool/sleeve clearance; leakage floor so no port is ever shut"
+        0.0, "m", "spool/sleeve clearance; leakage floor so no port is ever shut", ge=0.0
     )
 
     def __post_init__(self) -> None:
-        self._check("w", gt=0.0)
-        self._check("underlap")
+        self._check_declared()
         if self.laps is not None:
             laps = self.laps
             if isinstance(laps, str | bytes | Mapping) or not hasattr(laps, "__len__"):
@@ -337,7 +407,6 @@ class Ports(_Component):
                 )
             clean = tuple(_real(f"ports.laps[{i}]", v, "m") for i, v in enumerate(laps))
             self._set("laps", clean)
-        self._check("radial_clearance", ge=0.0)
 
     @property
     def edge_laps(self) -> tuple[float, float, float, float]:
@@ -380,24 +449,21 @@ class Fluid(_Component):
 
     _name: ClassVar[str] = "fluid"
 
-    rho: float = _f(870.0, "kg/m^3", "density")
-    nu: float = _f(32e-6, "m^2/s", "kinematic viscosity")
-    cd: float = _f(0.61, "-", "discharge coefficient")
-    bulk: float = _f(1.0e9, "Pa", "bulk modulus of the oil (effective, with hoses)")
-    air_fraction: float = _f(0.0, "-", "entrained air volume fraction at atmospheric pressure")
-    p_cav: float = _f(-0.95e5, "Pa", "cavitation pressure (gauge); pressures stay above it")
-    p_transition: float = _f(1e4, "Pa", "laminar-turbulent transition pressure of the orifice")
+    rho: float = _f(870.0, "kg/m^3", "density", gt=0.0)
+    nu: float = _f(32e-6, "m^2/s", "kinematic viscosity", gt=0.0)
+    cd: float = _f(0.61, "-", "discharge coefficient", gt=0.0, le=1.0)
+    bulk: float = _f(1.0e9, "Pa", "bulk modulus of the oil (effective, with hoses)", gt=0.0)
+    air_fraction: float = _f(0.0, "-", "entrained air volume fraction at atmospheric pressure",
+                             ge=0.0, lt=1.0)
+    # below atmospheric: the gas model (physics/fluid.py) takes −p_cav as the gas pressure at
+    # 0 bar gauge, so it must be > 0
+    p_cav: float = _f(-0.95e5, "Pa", "cavitation pressure (gauge); pressures stay above it",
+                      gt=P_VACUUM, lt=0.0)
+    p_transition: float = _f(1e4, "Pa", "laminar-turbulent transition pressure of the orifice",
+                             gt=0.0)
 
     def __post_init__(self) -> None:
-        self._check("rho", gt=0.0)
-        self._check("nu", gt=0.0)
-        self._check("cd", gt=0.0, le=1.0)
-        self._check("bulk", gt=0.0)
-        self._check("air_fraction", ge=0.0, lt=1.0)
-        # below atmospheric: the gas model (physics/fluid.py) takes −p_cav as the gas
-        # pressure at 0 bar gauge, so it must be > 0
-        self._check("p_cav", gt=P_VACUUM, lt=0.0)
-        self._check("p_transition", gt=0.0)
+        self._check_declared()
 
 
 @dataclass(frozen=True, slots=True)
@@ -426,29 +492,28 @@ class Cylinder(_Component):
 
     _name: ClassVar[str] = "cylinder"
 
-    a1: float = _f(11.43e-4, "m^2", "piston-side area")
-    a2: float = _f(5.80e-4, "m^2", "rod-side (annulus) area")
-    stroke: float = _f(0.25, "m", "piston travel; x = 0 at the cap end")
-    v01: float = _f(5e-5, "m^3", "piston-side dead volume (hoses, ports)")
-    v02: float = _f(5e-5, "m^3", "rod-side dead volume (hoses, ports)")
-    leakage: float = _f(0.0, "m^3/(s*Pa)", "cross-piston laminar leakage coefficient")
-    endstop_stiffness: float = _f(1e8, "N/m", "penalty stiffness of the end stops")
-    endstop_damping: float = _f(6e4, "N*s/m", "end-stop damping (acts only in contact)")
+    a1: float = _f(11.43e-4, "m^2", "piston-side area", gt=0.0)
+    a2: float = _f(5.80e-4, "m^2", "rod-side (annulus) area", gt=0.0)
+    stroke: float = _f(0.25, "m", "piston travel; x = 0 at the cap end", gt=0.0)
+    v01: float = _f(5e-5, "m^3", "piston-side dead volume (hoses, ports)", ge=0.0)
+    v02: float = _f(5e-5, "m^3", "rod-side dead volume (hoses, ports)", ge=0.0)
+    leakage: float = _f(0.0, "m^3/(s*Pa)", "cross-piston laminar leakage coefficient", ge=0.0)
+    endstop_stiffness: float = _f(1e8, "N/m", "penalty stiffness of the end stops", ge=0.0)
+    endstop_damping: float = _f(6e4, "N*s/m", "end-stop damping (acts only in contact)",
+                                ge=0.0)
 
     def __post_init__(self) -> None:
-        self._check("a1", gt=0.0)
-        self._check("a2", gt=0.0)
-        self._check("stroke", gt=0.0)
-        self._check("v01", ge=0.0)
-        self._check("v02", ge=0.0)
-        self._check("leakage", ge=0.0)
-        self._check("endstop_stiffness", ge=0.0)
-        self._check("endstop_damping", ge=0.0)
+        self._check_declared()
 
     @property
     def gamma(self) -> float:
         """Area ratio γ = a1/a2 [-]."""
         return self.a1 / self.a2
+
+    @property
+    def ae(self) -> float:
+        """Effective area AE = (a1 + a2)/2 [m^2] (paper eq 16)."""
+        return 0.5 * (self.a1 + self.a2)
 
     def volumes(self, x):
         """Chamber volumes at piston position `x`.
@@ -492,23 +557,18 @@ class Load(_Component):
 
     _name: ClassVar[str] = "load"
 
-    mass: float = _f(20.0, "kg", "moving mass (piston, rod, load)")
-    viscous: float = _f(1000.0, "N*s/m", "viscous friction")
-    coulomb: float = _f(150.0, "N", "Coulomb friction")
-    static: float | None = _f(None, "N", "breakaway (Stribeck) force; None = coulomb")
-    v_stribeck: float = _f(5e-3, "m/s", "Stribeck velocity")
-    v_smooth: float = _f(1e-3, "m/s", "tanh regularisation velocity of the friction sign")
+    mass: float = _f(20.0, "kg", "moving mass (piston, rod, load)", gt=0.0)
+    viscous: float = _f(1000.0, "N*s/m", "viscous friction", ge=0.0)
+    coulomb: float = _f(150.0, "N", "Coulomb friction", ge=0.0)
+    static: float | None = _f(None, "N", "breakaway (Stribeck) force; None = coulomb",
+                              ge="coulomb")
+    v_stribeck: float = _f(5e-3, "m/s", "Stribeck velocity", gt=0.0)
+    v_smooth: float = _f(1e-3, "m/s", "tanh regularisation velocity of the friction sign",
+                         gt=0.0)
     force: Any = _f(0.0, "N", "external force opposing extension: a float or a signal")
 
     def __post_init__(self) -> None:
-        self._check("mass", gt=0.0)
-        self._check("viscous", ge=0.0)
-        self._check("coulomb", ge=0.0)
-        if self.static is not None:
-            self._check("static", f"must be >= load.coulomb = {self.coulomb:g} N",
-                        ge=self.coulomb)
-        self._check("v_stribeck", gt=0.0)
-        self._check("v_smooth", gt=0.0)
+        self._check_declared()
         if not _is_signal(self.force):
             if isinstance(self.force, str | bytes):
                 raise ParameterError(
@@ -522,6 +582,11 @@ class Load(_Component):
     def static_force(self) -> float:
         """Breakaway force in effect [N]: `static`, or `coulomb` when `static` is None."""
         return self.coulomb if self.static is None else self.static
+
+    @property
+    def force_constant(self) -> float:
+        """The constant part of the external force [N]: `force`, or 0 when it is a signal."""
+        return 0.0 if _is_signal(self.force) else float(self.force)
 
     @property
     def force_is_signal(self) -> bool:
@@ -543,12 +608,11 @@ class Supply(_Component):
 
     _name: ClassVar[str] = "supply"
 
-    ps: float = _f(70e5, "Pa", "supply pressure")
-    pt: float = _f(0.0, "Pa", "tank pressure")
+    ps: float = _f(70e5, "Pa", "supply pressure", gt="pt")
+    pt: float = _f(0.0, "Pa", "tank pressure", real=True)
 
     def __post_init__(self) -> None:
-        self._check("pt")
-        self._check("ps", f"must be > supply.pt = {self.pt:g} Pa", gt=self.pt)
+        self._check_declared()
 
 
 _COMPONENTS: dict[str, type] = {

@@ -10,7 +10,6 @@ from collections.abc import Callable
 import numpy as np
 
 from hydrodrive.errors import ModelValidityWarning, ParameterError, SimulationError
-from hydrodrive.models import layout as L
 from hydrodrive.models.system import System, build
 from hydrodrive.params import Drive
 from hydrodrive.physics.fluid import P_SMOOTH
@@ -137,16 +136,14 @@ def simulate(
         max_wall_time, progress, wall0,
     )
     wall = time.perf_counter() - wall0
-    from hydrodrive.models.rhs import outputs_many
-
-    out = outputs_many(ts, trefs, ys, *_out_args(system))
+    out = system.outputs_many(ts, trefs, ys)
     stats = SolverStats(
         solver=solver if solver != "scipy" else f"scipy-{scipy_method}",
         n_steps=int(counts[0]), n_rhs=int(counts[1]), n_rejected=int(counts[2]),
         n_jac=int(counts[3]), wall_time=wall, rtol=rtol, atol=atol_frac, success=True,
         message=message, n_restarts=int(counts[4]),
     )
-    cols = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(L.OUTPUTS)}
+    cols = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(system.outputs)}
     if model == "fundamental":
         cols["X"] = np.full(ts.shape, np.nan)
     notes = _validity(model, ts, cols, drive)
@@ -192,7 +189,6 @@ def _warm(system: System, y0: np.ndarray) -> None:
     """Load (or compile) the compiled kernels outside the timed region: the first call in a
     process reads numba's on-disk cache, which would otherwise count as solver time."""
     from hydrodrive import integrate as I
-    from hydrodrive.models.rhs import outputs_many
 
     stats = np.zeros(I.N_STATS, dtype=np.int64)
     y = y0.copy()
@@ -202,11 +198,7 @@ def _warm(system: System, y0: np.ndarray) -> None:
     y = y0.copy()
     I.integrate_segments(y, np.array([[0.0, 1e-300, 0.0, 1.0]]), I.METHOD_AUTO, *system.args,
                          1e-6, system.scales * 1e-6, system.weights, np.empty(0), True, 1, stats)
-    outputs_many(np.zeros(1), np.zeros(1), y0[None, :].copy(), *_out_args(system))
-
-
-def _out_args(system: System) -> tuple:
-    return (system.P, system.IP, system.terms, system.table, system.ctrl)
+    system.outputs_many(np.zeros(1), np.zeros(1), y0[None, :].copy())
 
 
 def _segments(
@@ -349,7 +341,7 @@ def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v,
             continue
 
         def f(t, yy, _tref=tref):
-            dy = np.empty(L.N_STATES)
+            dy = np.empty(y0.size)
             rhs(t, _tref, yy, *args, dy)
             return dy
 
@@ -367,7 +359,7 @@ def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v,
         else:
             t_eval = t_grid[(t_grid > a) & (t_grid <= b)]
             ts_l.append(t_eval)
-            ys_l.append(sol.sol(t_eval).T.reshape(-1, L.N_STATES))
+            ys_l.append(sol.sol(t_eval).T.reshape(-1, y0.size))
         tr_l.append(np.full(ts_l[-1].shape, tref))
         y = sol.y[:, -1].copy()
         if nsteps > max_steps:

@@ -1,19 +1,20 @@
-"""Link a Drive and a command into the packed arrays of the compiled RHS, once."""
+"""Link a Drive and a command into one assembly's packed arrays, once."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from hydrodrive import commands
 from hydrodrive.errors import ParameterError
-from hydrodrive.models import layout as L
+from hydrodrive.models.assemblies import MODELS, Assembly, assembly
 from hydrodrive.params import Drive
 from hydrodrive.physics.actuator import chamber_pressures
 from hydrodrive.xfactor.kernels import METHOD_CODES, x_by_method
 
-MODELS = tuple(L.MODELS)
+__all__ = ["MODELS", "System", "build"]
 
 
 @dataclass(frozen=True)
@@ -28,7 +29,8 @@ class System:
     x_method : str
         X-factor method (generalised model).
     P, IP : ndarray
-        Float parameters [SI] and integer switches (layout in :mod:`hydrodrive.models.layout`).
+        Float parameters [SI] and integer switches, laid out by ``assembly.layout``
+        (``IP`` ends with the assembly's code, for :mod:`hydrodrive.models.rhs`).
     terms, table, ctrl : ndarray
         The packed command (valve voltage [V] or controller reference).
     fterms, ftable : ndarray
@@ -37,6 +39,9 @@ class System:
         Typical magnitude of each state [state units], for the absolute tolerance.
     weights : ndarray
         1.0 for the states in use, 0.0 for the unused ones (excluded from error control).
+    command : Signal, Controller or float
+    assembly : Assembly
+        The model's components, layout and compiled functions.
     """
 
     drive: Drive
@@ -52,11 +57,38 @@ class System:
     scales: np.ndarray
     weights: np.ndarray
     command: object
+    assembly: Assembly
 
     @property
     def args(self) -> tuple:
-        """Arguments of ``rhs`` after (t, t_ref, y): P, IP, terms, table, fterms, ftable, ctrl."""
+        """``args`` of ``rhs(t, t_ref, y, args, dydt)``: (P, IP, terms, table, fterms,
+        ftable, ctrl)."""
         return (self.P, self.IP, self.terms, self.table, self.fterms, self.ftable, self.ctrl)
+
+    @property
+    def rhs(self) -> Any:
+        """The compiled ``rhs(t, t_ref, y, args, dydt) -> None`` of this assembly."""
+        return self.assembly.rhs
+
+    @property
+    def n_states(self) -> int:
+        """Length of the state vector."""
+        return self.assembly.layout.n_states
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        """Names of the columns of :meth:`outputs_many`."""
+        return self.assembly.layout.outputs
+
+    def outputs_many(self, ts: np.ndarray, trefs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """Outputs (columns :attr:`outputs`, SI) at times ``ts`` [s] of the states ``ys``
+        (shape (n, n_states)); ``trefs`` [s] the segment midpoints the states were found with.
+        """
+        return self.assembly.outputs_many(ts, trefs, ys, self.args)
+
+    def state_index(self, component: str, name: str) -> int:
+        """Index in ``y`` of state ``name`` of ``component`` (``("load", "x")``)."""
+        return self.assembly.layout.state(component, name)
 
     def breakpoints(self, t_end: float) -> np.ndarray:
         """Times in (0, t_end) [s] where the command or the external force jumps."""
@@ -84,37 +116,36 @@ class System:
             x0 = 0.5 * cyl.stroke
         elif not (np.isfinite(x0) and 0.0 <= x0 <= cyl.stroke):
             raise ParameterError("x0", x0, f"must be within the stroke [0, {cyl.stroke}]", "m")
-        P = self.P
-        fext = P[L.P_FEXT]
+        fext = cyl_force = d.load.force_constant
         force = d.load.force
         if hasattr(force, "pack"):
-            fext += float(commands.evaluate(force, 0.0))
-        ae = P[L.P_AE]
-        pt = P[L.P_PT]
-        ple = (fext - pt * (P[L.P_A1] - P[L.P_A2])) / ae
+            fext = cyl_force + float(commands.evaluate(force, 0.0))
+        ae = cyl.ae
+        pt = d.supply.pt
+        gamma = cyl.gamma
+        ple = (fext - pt * (cyl.a1 - cyl.a2)) / ae
         from hydrodrive.physics.ports import port_areas
 
-        a = port_areas(0.0, P[L.P_W], P[L.P_LAP_PA], P[L.P_LAP_BT], P[L.P_LAP_AT],
-                       P[L.P_LAP_PB], P[L.P_CLEAR])
-        X = x_by_method(0.5 * (a[0] + a[1]), 0.5 * (a[2] + a[3]), P[L.P_GAMMA],
+        a = port_areas(0.0, d.ports.w, *d.ports.edge_laps, d.ports.radial_clearance)
+        X = x_by_method(0.5 * (a[0] + a[1]), 0.5 * (a[2] + a[3]), gamma,
                         METHOD_CODES[self.x_method])
-        p1r, p2r = chamber_pressures(ple, X, P[L.P_GAMMA], P[L.P_PS] - pt)
-        y = np.zeros(L.N_STATES)
-        y[L.S_X] = x0
+        p1r, p2r = chamber_pressures(ple, X, gamma, d.supply.ps - pt)
+        y = np.zeros(self.n_states)
+        y[self.state_index("load", "x")] = x0
         if self.model == "generalised":
-            y[L.S_PA] = ple
+            y[self.state_index("generalised", "ple")] = ple
         else:
             # An overrunning load the null cannot hold makes eqs 21-22 put a chamber below
             # tank, even below p_cav, where B_e ~ 0 would freeze that chamber's pressure for
             # the whole run. Start that chamber at tank pressure instead and let the other
             # one balance the force (P1·A1 − P2·A2 = F_ext, still at rest).
-            a1, a2 = P[L.P_A1], P[L.P_A2]
+            a1, a2 = cyl.a1, cyl.a2
             if p1r < 0.0:
                 p1r, p2r = 0.0, (p2r * a2 - p1r * a1) / a2
             elif p2r < 0.0:
                 p1r, p2r = (p1r * a1 - p2r * a2) / a1, 0.0
-            y[L.S_PA] = pt + p1r
-            y[L.S_PB] = pt + p2r
+            y[self.state_index("chambers", "p1")] = pt + p1r
+            y[self.state_index("chambers", "p2")] = pt + p2r
         return y
 
 
@@ -136,80 +167,28 @@ def build(drive: Drive, command, *, model: str = "generalised", x_factor: str = 
     """
     if not isinstance(drive, Drive):
         raise ParameterError("drive", type(drive).__name__, "must be a hydrodrive.Drive")
-    if model not in L.MODELS:
-        raise ParameterError("model", model, f"must be one of {', '.join(L.MODELS)}")
+    if model not in MODELS:
+        raise ParameterError("model", model, f"must be one of {', '.join(MODELS)}")
     if x_factor not in METHOD_CODES:
         raise ParameterError("x_factor", x_factor, f"must be one of {', '.join(METHOD_CODES)}")
-    v, po, fl, cy, lo, su = (drive.valve, drive.ports, drive.fluid, drive.cylinder,
-                             drive.load, drive.supply)
-    P = np.zeros(L.N_P)
-    P[L.P_GAIN] = v.gain
-    P[L.P_SSTROKE] = v.stroke
-    P[L.P_TAU] = v.tau
-    P[L.P_WN] = v.wn
-    P[L.P_ZETA] = v.zeta
-    P[L.P_W] = po.w
-    P[L.P_LAP_PA], P[L.P_LAP_BT], P[L.P_LAP_AT], P[L.P_LAP_PB] = po.edge_laps
-    P[L.P_CLEAR] = po.radial_clearance
-    P[L.P_RHO] = fl.rho
-    P[L.P_CD] = fl.cd
-    P[L.P_PTR] = fl.p_transition
-    P[L.P_BULK] = fl.bulk
-    P[L.P_AIR] = fl.air_fraction
-    P[L.P_PCAV] = fl.p_cav
-    P[L.P_A1] = cy.a1
-    P[L.P_A2] = cy.a2
-    P[L.P_STROKE] = cy.stroke
-    P[L.P_V01] = cy.v01
-    P[L.P_V02] = cy.v02
-    P[L.P_KLEAK] = cy.leakage
-    P[L.P_KSTOP] = cy.endstop_stiffness
-    P[L.P_CSTOP] = cy.endstop_damping
-    P[L.P_MASS] = lo.mass
-    P[L.P_VISC] = lo.viscous
-    P[L.P_COUL] = lo.coulomb
-    P[L.P_STAT] = lo.coulomb if lo.static is None else lo.static
-    P[L.P_VSTR] = lo.v_stribeck
-    P[L.P_VSMOOTH] = lo.v_smooth
-    force_is_signal = hasattr(lo.force, "pack")
-    P[L.P_FEXT] = 0.0 if force_is_signal else float(lo.force)
-    P[L.P_PS] = su.ps
-    P[L.P_PT] = su.pt
-    P[L.P_GAMMA] = cy.a1 / cy.a2
-    P[L.P_AE] = 0.5 * (cy.a1 + cy.a2)
-    IP = np.zeros(L.N_IP, dtype=np.int64)
-    IP[L.I_MODEL] = L.MODELS[model]
-    IP[L.I_XMETHOD] = METHOD_CODES[x_factor]
-    IP[L.I_ORDER] = v.order
-    IP[L.I_XRATE] = 1 if x_rate else 0
-    IP[L.I_FSIGNAL] = 1 if force_is_signal else 0
+    asm = assembly(model, drive.valve.chain)
+    lay = asm.layout
+    force = drive.load.force
+    force_is_signal = hasattr(force, "pack")
+    P = lay.pack(drive)
+    IP = np.append(lay.pack_switches({"x_method": METHOD_CODES[x_factor],
+                                      "x_rate": 1 if x_rate else 0,
+                                      "force_signal": 1 if force_is_signal else 0}), asm.code)
     packed = commands.pack(command)
     if force_is_signal:
-        fterms, ftable = lo.force.pack()
+        fterms, ftable = force.pack()
     else:
         fterms, ftable = commands.pack(0.0)[:2]
     mode = int(packed.ctrl[0])
-    vmax = cy.stroke / 0.1  # [m/s] scale of velocities: the stroke in 0.1 s
-    scales = np.array([
-        v.stroke,                 # xs
-        v.stroke * max(v.wn, 1.0 / v.tau),  # spool velocity
-        cy.stroke,                # x
-        vmax,                     # v
-        su.ps,                    # PLE or P1
-        su.ps,                    # P2
-        cy.stroke if mode == 1 else vmax,  # controller integral [m s] or [m]
-    ])
-    weights = np.ones(L.N_STATES)
-    if v.order == 1:
-        weights[L.S_VS] = 0.0
-    if model == "generalised":
-        weights[L.S_PB] = 0.0
-    if mode == 0:
-        weights[L.S_IE] = 0.0
     return System(drive, model, x_factor, P, IP,
                   np.ascontiguousarray(packed.terms, dtype=np.float64),
                   np.ascontiguousarray(packed.table, dtype=np.float64).reshape(-1, 2),
                   np.ascontiguousarray(packed.ctrl, dtype=np.float64),
                   np.ascontiguousarray(fterms, dtype=np.float64),
                   np.ascontiguousarray(ftable, dtype=np.float64).reshape(-1, 2),
-                  scales, weights, command)
+                  lay.scales(drive, mode), lay.weights(drive, mode), command, asm)

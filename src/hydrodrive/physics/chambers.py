@@ -85,3 +85,29 @@ def chamber_rhs(
         Cross-piston leakage from chamber 1 to chamber 2 [m^3/s].
     """
     return b1 / v1 * (q1 - a1 * v - ql), b2 / v2 * (a2 * v - q2 + ql)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def chamber_volumes(
+    x: float, a1: float, a2: float, stroke: float, v01: float, v02: float
+) -> tuple[float, float]:
+    """Chamber volumes V1 = V01 + A1·x and V2 = V02 + A2·(stroke − x) [m^3] (eqs 10-15).
+
+    Beyond the stroke (the piston pressing into an end stop) a volume is kept at a floor of
+    1e-3·(V01 + V02) + 1e-9 m^3 so that it stays positive.
+
+    Parameters
+    ----------
+    x : float
+        Piston position [m], 0 at the cap end.
+    a1, a2 : float
+        Piston and annulus areas [m^2].
+    stroke : float
+        Piston stroke [m].
+    v01, v02 : float
+        Dead volumes [m^3].
+    """
+    v1 = v01 + a1 * x
+    v2 = v02 + a2 * (stroke - x)
+    floor = 1e-3 * (v01 + v02) + 1e-9
+    return max(v1, floor), max(v2, floor)

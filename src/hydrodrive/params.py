@@ -40,6 +40,7 @@ from hydrodrive.errors import ParameterError
 __all__ = [
     "DESCRIPTIONS",
     "UNITS",
+    "field_specs",
     "Cylinder",
     "Drive",
     "Fluid",
@@ -778,3 +779,34 @@ UNITS: dict[str, str]
 #: ``"component.field"`` → one-line description of the field.
 DESCRIPTIONS: dict[str, str]
 UNITS, DESCRIPTIONS = _build_tables()
+
+
+def field_specs() -> list[dict[str, Any]]:
+    """Every Drive field: name, unit, default, bounds and description, from the metadata.
+
+    The one source of the bounds (the scenario schema and the docs derive theirs from it).
+    A bound is a number or ``"component.field"`` (the bound is that field's value).
+
+    Returns
+    -------
+    list of dict
+        ``{"name": "cylinder.a1", "unit": "m^2", "default": 0.001143, "bounds": {"gt":
+        0.0}, "why": "", "doc": "piston-side area"}`` in the order of :data:`UNITS`.
+
+    Examples
+    --------
+    >>> spec = {s["name"]: s for s in field_specs()}
+    >>> spec["fluid.cd"]["bounds"]
+    {'gt': 0.0, 'le': 1.0}
+    >>> spec["supply.ps"]["bounds"]
+    {'gt': 'supply.pt'}
+    """
+    out = []
+    for comp, cls in _COMPONENTS.items():
+        for f in dataclasses.fields(cls):
+            md = f.metadata
+            bounds = {k: (f"{comp}.{md[k]}" if isinstance(md[k], str) else md[k])
+                      for k in _BOUND_KEYS if k in md}
+            out.append({"name": f"{comp}.{f.name}", "unit": md["unit"], "default": f.default,
+                        "bounds": bounds, "why": md.get("why", ""), "doc": md["doc"]})
+    return out

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -43,6 +43,7 @@ def simulate(
     atol: float | None = None,
     output_dt: float | None = None,
     x0: float | None = None,
+    initial: Mapping[str, float] | None = None,
     solver: str = "auto",
     scipy_method: str = "LSODA",
     max_steps: int = 2_000_000,
@@ -76,6 +77,11 @@ def simulate(
     x0 : float or None
         Initial piston position [m]; None = mid-stroke. The run starts at rest with the
         spool at null and the chamber pressures of eqs 21-22 that balance the external force.
+    initial : mapping or None
+        Initial state, SI, any of ``x``, ``v``, ``xs``, ``vs``, ``p1``, ``p2`` (or ``ple``,
+        generalised model), ``ie``; the rest takes the defaults above
+        (:meth:`hydrodrive.models.system.System.initial_state`), e.g.
+        ``initial={"p1": 35e5, "p2": 35e5}``.
     solver : {"auto", "rk45", "rosenbrock", "scipy"}
         Compiled Dormand-Prince 5(4) with stiffness switching ("auto"), plain DOPRI5,
         the compiled L-stable Rosenbrock 2(3), or scipy's ``solve_ivp`` (cross-check).
@@ -119,7 +125,7 @@ def simulate(
     if max_wall_time is not None:
         max_wall_time = _positive("max_wall_time", max_wall_time, "s")
     system = build(drive, command, model=model, x_factor=x_factor, x_rate=x_rate)
-    y0 = system.initial_state(x0)
+    y0 = system.initial_state(x0, initial)
     atol_v = atol_frac * system.scales
     t_grid = None
     if output_dt is not None:
@@ -151,6 +157,7 @@ def simulate(
         warnings.warn(note, ModelValidityWarning, stacklevel=2)
     return Result(t=ts, **cols, stats=stats, model=model, drive=drive,
                   meta={"x_factor": x_factor, "x_rate": x_rate, "t_end": t_end,
+                        "initial": {k: float(v) for k, v in (initial or {}).items()},
                         "output_dt": output_dt, "solver": solver,
                         "stiff_switches": int(counts[5]), "warnings": notes})
 

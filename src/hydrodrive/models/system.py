@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -99,27 +100,51 @@ class System:
         b = np.unique(np.concatenate(bp))
         return b[(b > 0.0) & (b < t_end)]
 
-    def initial_state(self, x0: float | None = None) -> np.ndarray:
-        """At rest, spool at null, pressures from eqs 21-22 balancing the external force.
+    def initial_state(self, x0: float | None = None,
+                      initial: Mapping[str, float] | None = None) -> np.ndarray:
+        """The state at t = 0: ``initial`` where given, the defaults elsewhere.
 
-        Fundamental model: a chamber that eqs 21-22 would put below tank (an overrunning
-        load the null cannot hold) starts at tank pressure, the other balancing the force.
+        Defaults: at rest (v = 0) at mid-stroke, spool at null (every stage at 0, at rest),
+        controller integral 0, and the pressures of eqs 21-22 that balance the external force
+        with the valve at null. Fundamental model: a chamber that eqs 21-22 would put below
+        tank (an overrunning load the null cannot hold) starts at tank pressure, the other
+        balancing the force.
 
         Parameters
         ----------
         x0 : float or None
-            Piston position [m]; None = mid-stroke.
+            Piston position [m]; None = mid-stroke (same as ``initial={"x": x0}``).
+        initial : mapping or None
+            Any of (SI): ``"x"`` piston position [m] in [0, stroke]; ``"v"`` piston
+            velocity [m/s]; ``"xs"`` spool position [m] in [-valve.stroke, valve.stroke]
+            (every spool stage starts there); ``"vs"`` spool velocity [m/s] (a second-order
+            stage); ``"p1"``, ``"p2"`` chamber pressures [Pa] in (fluid.p_cav, supply.ps]
+            (the generalised model takes both, as PLE of eq 16) or, generalised model
+            only, ``"ple"`` [Pa]; ``"ie"`` controller integral [m·s] (position control) or
+            [m] (velocity control).
+
+        Raises
+        ------
+        ParameterError
+            For an unknown key, a non-finite value, a position outside the stroke, a spool
+            outside its travel or a pressure outside (p_cav, Ps].
+
+        Examples
+        --------
+        >>> import hydrodrive as hd
+        >>> s = build(hd.presets.moog76_102(), 0.0, model="fundamental")
+        >>> y = s.initial_state(initial={"p1": 35e5, "p2": 35e5, "x": 0.1})
+        >>> float(y[s.state_index("chambers", "p1")]), float(y[s.state_index("load", "x")])
+        (3500000.0, 0.1)
         """
         d = self.drive
         cyl = d.cylinder
-        if x0 is None:
-            x0 = 0.5 * cyl.stroke
-        elif not (np.isfinite(x0) and 0.0 <= x0 <= cyl.stroke):
-            raise ParameterError("x0", x0, f"must be within the stroke [0, {cyl.stroke}]", "m")
-        fext = cyl_force = d.load.force_constant
+        init = _check_initial(self, x0, initial)
+        x0 = init.get("x", 0.5 * cyl.stroke)
+        fext = d.load.force_constant
         force = d.load.force
         if hasattr(force, "pack"):
-            fext = cyl_force + float(commands.evaluate(force, 0.0))
+            fext += float(commands.evaluate(force, 0.0))
         ae = cyl.ae
         pt = d.supply.pt
         gamma = cyl.gamma
@@ -132,8 +157,16 @@ class System:
         p1r, p2r = chamber_pressures(ple, X, gamma, d.supply.ps - pt)
         y = np.zeros(self.n_states)
         y[self.state_index("load", "x")] = x0
+        y[self.state_index("load", "v")] = init.get("v", 0.0)
+        y[self.state_index("controller", "ie")] = init.get("ie", 0.0)
+        for stage in d.valve.chain:
+            y[self.state_index(stage, "xs")] = init.get("xs", 0.0)
+        if "second-order" in d.valve.chain:
+            y[self.state_index("second-order", "vs")] = init.get("vs", 0.0)
         if self.model == "generalised":
-            y[self.state_index("generalised", "ple")] = ple
+            if "p1" in init:  # eq 16
+                ple = ((init["p1"] - pt) * cyl.a1 - (init["p2"] - pt) * cyl.a2) / ae
+            y[self.state_index("generalised", "ple")] = init.get("ple", ple)
         else:
             # An overrunning load the null cannot hold makes eqs 21-22 put a chamber below
             # tank, even below p_cav, where B_e ~ 0 would freeze that chamber's pressure for
@@ -144,9 +177,69 @@ class System:
                 p1r, p2r = 0.0, (p2r * a2 - p1r * a1) / a2
             elif p2r < 0.0:
                 p1r, p2r = (p1r * a1 - p2r * a2) / a1, 0.0
-            y[self.state_index("chambers", "p1")] = pt + p1r
-            y[self.state_index("chambers", "p2")] = pt + p2r
+            y[self.state_index("chambers", "p1")] = init.get("p1", pt + p1r)
+            y[self.state_index("chambers", "p2")] = init.get("p2", pt + p2r)
         return y
+
+
+INITIAL_KEYS = {"x": "m", "v": "m/s", "xs": "m", "vs": "m/s", "p1": "Pa", "p2": "Pa",
+                "ple": "Pa", "ie": "m*s or m"}
+"""Keys of ``simulate(initial=...)`` and their SI units."""
+
+
+def _check_initial(system: System, x0: Any, initial: Any) -> dict[str, float]:
+    """``initial`` (and ``x0``) validated against the drive, as floats [SI]."""
+    d = system.drive
+    if initial is None:
+        initial = {}
+    if not isinstance(initial, Mapping):
+        raise ParameterError("initial", initial, "must be a mapping of state names to values "
+                             f"(keys: {', '.join(INITIAL_KEYS)})")
+    init: dict[str, float] = {}
+    for key, value in initial.items():
+        path = f"initial.{key}"
+        if key not in INITIAL_KEYS:
+            raise ParameterError(path, value, f"unknown state; allowed: {', '.join(INITIAL_KEYS)}")
+        unit = INITIAL_KEYS[key]
+        if isinstance(value, bool) or not isinstance(value, int | float | np.floating
+                                                          | np.integer):
+            raise ParameterError(path, value, "must be a real number", unit)
+        if not np.isfinite(value):
+            raise ParameterError(path, value, "must be finite", unit)
+        init[key] = float(value)
+    if x0 is not None:
+        if "x" in init:
+            raise ParameterError("x0", x0, "give the position once: x0 or initial['x']", "m")
+        init["x"] = x0
+    stroke = d.cylinder.stroke
+    if "x" in init and not (np.isfinite(init["x"]) and 0.0 <= init["x"] <= stroke):
+        name = "initial.x" if x0 is None else "x0"
+        raise ParameterError(name, init["x"], f"must be within the stroke [0, {stroke:g}]", "m")
+    s = d.valve.stroke
+    if "xs" in init and not -s <= init["xs"] <= s:
+        raise ParameterError("initial.xs", init["xs"],
+                             f"must be within the spool travel [-{s:g}, {s:g}]", "m")
+    if "vs" in init and "second-order" not in d.valve.chain:
+        raise ParameterError("initial.vs", init["vs"], "needs a second-order spool stage "
+                             "(valve.order = 2 or valve.stages)", "m/s")
+    pcav, ps = d.fluid.p_cav, d.supply.ps
+    for key in ("p1", "p2"):
+        if key in init and not pcav < init[key] <= ps:
+            raise ParameterError(f"initial.{key}", init[key], f"must be in (fluid.p_cav, "
+                                 f"supply.ps] = ({pcav:g}, {ps:g}]", "Pa")
+    if system.model == "generalised":
+        if ("p1" in init) != ("p2" in init):
+            k = "p1" if "p1" in init else "p2"
+            raise ParameterError(f"initial.{k}", init[k], "the generalised model has one "
+                                 "pressure state, PLE (eq 16): give both p1 and p2, or ple",
+                                 "Pa")
+        if "ple" in init and "p1" in init:
+            raise ParameterError("initial.ple", init["ple"], "give ple or p1 and p2, not both",
+                                 "Pa")
+    elif "ple" in init:
+        raise ParameterError("initial.ple", init["ple"], "is the generalised model's state; "
+                             "the fundamental model takes p1 and p2", "Pa")
+    return init
 
 
 def build(drive: Drive, command, *, model: str = "generalised", x_factor: str = "exact",

@@ -45,8 +45,9 @@ def drives(draw):
         "cylinder.a1": a1,
         "cylinder.a2": a1 / gamma,
         "cylinder.stroke": stroke,
-        "cylinder.v01": draw(_pos(1e-6, 5e-4)),
-        "cylinder.v02": draw(_pos(1e-6, 5e-4)),
+        # above the end stop's squeeze ps·a1·a2/k (k = 1e8 N/m), which params.Drive requires
+        "cylinder.v01": draw(_pos(1e-6, 5e-4)) + 2 * ps * a1 * (a1 / gamma) / 1e8,
+        "cylinder.v02": draw(_pos(1e-6, 5e-4)) + 2 * ps * a1 * (a1 / gamma) / 1e8,
         "cylinder.leakage": draw(st.one_of(st.just(0.0), _pos(0.0, 1e-12))),
         "supply.ps": ps,
         "supply.pt": pt,

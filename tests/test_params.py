@@ -131,8 +131,8 @@ def test_frozen_slots_hashable_picklable():
 
 
 def test_values_are_normalised_to_float():
-    c = Cylinder(a1=1, stroke=np.float32(0.5))
-    assert type(c.a1) is float and type(c.stroke) is float
+    c = Cylinder(a1=1, a2=1, stroke=np.float32(0.5))
+    assert type(c.a1) is float and type(c.a2) is float and type(c.stroke) is float
     assert Valve(order=2.0).order == 2 and type(Valve(order=2.0).order) is int
     assert Ports(laps=[1e-6, 2e-6, 0, -1e-6]).laps == (1e-6, 2e-6, 0.0, -1e-6)
 
@@ -434,11 +434,20 @@ def _pos(lo, hi):
     return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
 
 
+def _drive(valve, ports, fluid, cyl, load, ps, pt, gamma, vfrac, a1):
+    # within the cross-field bounds: gamma = a1/a2 in [1, 50], dead volumes above the end
+    # stop's squeeze ps·a1·a2/k, the constant force within 10·ps·a1 (params.Drive)
+    a2 = a1 / gamma
+    squeeze = (pt + ps) * a1 * a2 / cyl.endstop_stiffness
+    cyl = cyl.replace(a1=a1, a2=a2, v01=cyl.v01 + (1 + vfrac) * squeeze,
+                      v02=cyl.v02 + (1 + vfrac) * squeeze)
+    load = load.replace(force=max(-10 * (pt + ps) * a1, min(load.force, 10 * (pt + ps) * a1)))
+    return Drive(valve=valve, ports=ports, fluid=fluid, cylinder=cyl, load=load,
+                 supply=Supply(ps=pt + ps, pt=pt))
+
+
 valid_drives = st.builds(
-    lambda valve, ports, fluid, cyl, load, ps, pt: Drive(
-        valve=valve, ports=ports, fluid=fluid, cylinder=cyl, load=load,
-        supply=Supply(ps=pt + ps, pt=pt),
-    ),
+    _drive,
     st.builds(Valve, ka=_pos(1e-6, 1.0), ks=_pos(1e-6, 1.0), tau=_pos(1e-5, 1.0),
               stroke=_pos(1e-6, 1e-2), order=st.sampled_from([1, 2]), wn=_pos(1.0, 1e5),
               zeta=_pos(1e-3, 10.0)),
@@ -446,16 +455,19 @@ valid_drives = st.builds(
               laps=st.none() | st.tuples(*[_pos(-1e-4, 1e-4)] * 4),
               radial_clearance=_pos(0.0, 1e-5)),
     st.builds(Fluid, rho=_pos(100.0, 2000.0), nu=_pos(1e-7, 1e-3), cd=_pos(1e-3, 1.0),
-              bulk=_pos(1e6, 1e10), air_fraction=_pos(0.0, 0.5), p_cav=_pos(-1e5, -1e3),
+              bulk=_pos(1e7, 1e10), air_fraction=_pos(0.0, 0.5), p_cav=_pos(-1e5, -1e3),
               p_transition=_pos(1.0, 1e6)),
-    st.builds(Cylinder, a1=_pos(1e-6, 1.0), a2=_pos(1e-6, 1.0), stroke=_pos(1e-3, 10.0),
+    st.builds(Cylinder, a1=st.just(1.0), a2=st.just(1.0), stroke=_pos(1e-3, 10.0),
               v01=_pos(0.0, 1e-2), v02=_pos(0.0, 1e-2), leakage=_pos(0.0, 1e-9),
-              endstop_stiffness=_pos(0.0, 1e10), endstop_damping=_pos(0.0, 1e7)),
+              endstop_stiffness=_pos(1e3, 1e10), endstop_damping=_pos(0.0, 1e7)),
     st.builds(Load, mass=_pos(1e-3, 1e5), viscous=_pos(0.0, 1e6), coulomb=_pos(0.0, 1e4),
               static=st.none(), v_stribeck=_pos(1e-6, 1.0), v_smooth=_pos(1e-7, 1.0),
               force=_pos(-1e6, 1e6)),
     _pos(1.0, 1e8),
     _pos(0.0, 1e6),
+    _pos(1.0, 50.0),
+    _pos(0.01, 10.0),
+    _pos(1e-6, 1.0),
 )
 
 
@@ -497,3 +509,33 @@ def test_random_invalid_values_raise_with_field_path(case):
         Drive().replace(**{path: bad})
     assert path in str(info.value)
     assert info.value.field == path
+
+
+# ------------------------------------------------- physically impossible or meaningless values
+@pytest.mark.parametrize("changes, field, text", [
+    # k = 0 let a 10 V step drive the piston to x = 1.038 m on a 0.25 m stroke
+    ({"cylinder.endstop_stiffness": 0.0}, "cylinder.endstop_stiffness", "leave the stroke"),
+    # no dead volume: the end stop's penetration empties the chamber (x = -40.6 um)
+    ({"cylinder.v01": 0.0}, "cylinder.v01", "supply.ps*a1*a2/endstop_stiffness"),
+    ({"cylinder.v02": 0.0}, "cylinder.v02", "supply.ps*a1*a2/endstop_stiffness"),
+    ({"cylinder.a2": 12e-4}, "cylinder.a2", "must be <= cylinder.a1"),  # A2 > A1
+    ({"cylinder.a2": 2e-5}, "cylinder.a2", "gamma = A1/A2 <= 50"),
+    ({"cylinder.a1": 1e308, "cylinder.a2": 1e-308}, "cylinder.a1", "<= 10"),
+    ({"fluid.bulk": 1e-300}, "fluid.bulk", ">= 1e+07"),
+    ({"supply.ps": 1e300}, "supply.ps", "<= 1e+09"),
+    ({"load.force": 1e300}, "load.force", "stall force"),
+    ({"load.force": -1e6}, "load.force", "stall force"),
+])
+def test_meaningless_values_are_refused(changes, field, text):
+    with pytest.raises(ParameterError) as info:
+        Drive().replace(**changes)
+    assert info.value.field == field
+    assert text in str(info.value)
+
+
+def test_symmetric_limit_and_bound_edges_accepted():
+    d = Drive().replace(**{"cylinder.a2": 11.43e-4})  # gamma = 1: a rod of vanishing area
+    assert d.gamma == 1.0
+    assert Drive().replace(**{"cylinder.a2": 11.43e-4 / 50}).gamma == pytest.approx(50.0)
+    f = 10 * 70e5 * 11.43e-4
+    assert Drive().replace(**{"load.force": -f}).load.force == -f

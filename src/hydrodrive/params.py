@@ -52,6 +52,8 @@ __all__ = [
 
 #: Absolute vacuum in gauge pressure [Pa] (one standard atmosphere below zero).
 P_VACUUM = -101325.0
+#: Largest constant external force, in units of the supply's stall force ps·max(a1, a2).
+FORCE_MAX = 10.0
 
 
 _BOUND_KEYS = ("gt", "ge", "lt", "le")
@@ -151,21 +153,21 @@ class _Component:
                 continue
             if getattr(self, f.name) is None and f.default is None:
                 continue  # an optional field left unset
-            bounds: dict[str, float] = {}
-            why = ""
+            numeric = {k: md[k] for k in _BOUND_KEYS if k in md and not isinstance(md[k], str)}
+            self._check(f.name)  # a finite real number first
+            for k, b in numeric.items():
+                # the reason, if any, is that of a bound other than the sign
+                note = (f" ({md['why']})" if "why" in md and (b != 0.0 or len(numeric) == 1)
+                        else "")
+                self._check(f.name, f"{_bounds_text({k: b})}{note}" if note else "", **{k: b})
             for k in _BOUND_KEYS:
-                if k in md:
-                    b = md[k]
-                    if isinstance(b, str):
-                        bounds[k] = getattr(self, b)
-                        op = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}[k]
-                        why = (f"must be {op} {self._name}.{b} = {getattr(self, b):g} "
-                               f"{md['unit']}")
-                    else:
-                        bounds[k] = b
-            if "why" in md:
-                why = f"{_bounds_text(bounds)} ({md['why']})" if bounds else md["why"]
-            self._check(f.name, why, **bounds)
+                if isinstance(md.get(k), str):
+                    other = getattr(self, md[k])
+                    op = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}[k]
+                    why = f"must be {op} {self._name}.{md[k]} = {other:g} {md['unit']}"
+                    if "why_field" in md:
+                        why += f" ({md['why_field']})"
+                    self._check(f.name, why, **{k: other})
 
     @classmethod
     def field_names(cls) -> list[str]:
@@ -453,7 +455,9 @@ class Fluid(_Component):
     rho: float = _f(870.0, "kg/m^3", "density", gt=0.0)
     nu: float = _f(32e-6, "m^2/s", "kinematic viscosity", gt=0.0)
     cd: float = _f(0.61, "-", "discharge coefficient", gt=0.0, le=1.0)
-    bulk: float = _f(1.0e9, "Pa", "bulk modulus of the oil (effective, with hoses)", gt=0.0)
+    bulk: float = _f(1.0e9, "Pa", "bulk modulus of the oil (effective, with hoses)", ge=1e7,
+                     le=1e11, why="a liquid: 1e7 Pa is a foam, and no liquid exceeds 1e11 Pa "
+                     "(mercury 2.8e10)")
     air_fraction: float = _f(0.0, "-", "entrained air volume fraction at atmospheric pressure",
                              ge=0.0, lt=1.0)
     # below atmospheric: the gas model (physics/fluid.py) takes −p_cav as the gas pressure at
@@ -493,18 +497,30 @@ class Cylinder(_Component):
 
     _name: ClassVar[str] = "cylinder"
 
-    a1: float = _f(11.43e-4, "m^2", "piston-side area", gt=0.0)
-    a2: float = _f(5.80e-4, "m^2", "rod-side (annulus) area", gt=0.0)
+    a1: float = _f(11.43e-4, "m^2", "piston-side area", gt=0.0, le=10.0,
+                   why="10 m^2 is a 3.6 m bore")
+    a2: float = _f(5.80e-4, "m^2", "rod-side (annulus) area", gt=0.0, le="a1",
+                   why_field="single-rod cylinder: the annulus A2 = A1 - A_rod; gamma = A1/A2 "
+                   ">= 1, 1 the symmetric limit")
     stroke: float = _f(0.25, "m", "piston travel; x = 0 at the cap end", gt=0.0)
     v01: float = _f(5e-5, "m^3", "piston-side dead volume (hoses, ports)", ge=0.0)
     v02: float = _f(5e-5, "m^3", "rod-side dead volume (hoses, ports)", ge=0.0)
     leakage: float = _f(0.0, "m^3/(s*Pa)", "cross-piston laminar leakage coefficient", ge=0.0)
-    endstop_stiffness: float = _f(1e8, "N/m", "penalty stiffness of the end stops", ge=0.0)
+    endstop_stiffness: float = _f(1e8, "N/m", "penalty stiffness of the end stops", gt=0.0,
+                                  why="0 lets the piston leave the stroke")
     endstop_damping: float = _f(6e4, "N*s/m", "end-stop damping (acts only in contact)",
                                 ge=0.0)
 
+    #: Largest area ratio: the range in which the X closed form is verified (docs/xfactor.md).
+    GAMMA_MAX: ClassVar[float] = 50.0
+
     def __post_init__(self) -> None:
         self._check_declared()
+        if self.a1 / self.a2 > self.GAMMA_MAX:
+            raise ParameterError(
+                "cylinder.a2", self.a2, f"must be >= cylinder.a1/{self.GAMMA_MAX:g} = "
+                f"{self.a1 / self.GAMMA_MAX:g} m^2 (gamma = A1/A2 <= {self.GAMMA_MAX:g}, the "
+                "range in which the X factor is verified)", "m^2")
 
     @property
     def gamma(self) -> float:
@@ -609,7 +625,8 @@ class Supply(_Component):
 
     _name: ClassVar[str] = "supply"
 
-    ps: float = _f(70e5, "Pa", "supply pressure", gt="pt")
+    ps: float = _f(70e5, "Pa", "supply pressure", gt="pt", le=1e9,
+                   why="10 kbar, beyond ultra-high-pressure hydraulics")
     pt: float = _f(0.0, "Pa", "tank pressure", real=True)
 
     def __post_init__(self) -> None:
@@ -669,6 +686,25 @@ class Drive:
                 "supply.pt", self.supply.pt,
                 f"must be > fluid.p_cav = {self.fluid.p_cav:g} Pa", "Pa",
             )
+        cyl, ps = self.cylinder, self.supply.ps
+        # The full supply force on the stop (Ps·A2 retracting onto the cap end, Ps·A1
+        # extending) presses the piston k-statically ps·A/k past it; the chamber it squeezes
+        # loses A1·ps·A2/k (either end), which its dead volume must hold, or it empties.
+        squeeze = ps * cyl.a1 * cyl.a2 / cyl.endstop_stiffness
+        for name in ("v01", "v02"):
+            if not getattr(cyl, name) > squeeze:
+                raise ParameterError(
+                    f"cylinder.{name}", getattr(cyl, name),
+                    f"must be > supply.ps*a1*a2/endstop_stiffness = {squeeze:.3g} m^3 (the "
+                    "volume the end stop's static penetration under the full supply force "
+                    "takes from the chamber; raise the stiffness or the dead volume)", "m^3")
+        fmax = FORCE_MAX * ps * max(cyl.a1, cyl.a2)
+        if not self.load.force_is_signal and not abs(self.load.force) <= fmax:
+            raise ParameterError(
+                "load.force", self.load.force,
+                f"must be within +/-{FORCE_MAX:g}*supply.ps*cylinder.a1 = +/-{fmax:.4g} N "
+                f"({FORCE_MAX:g} times the supply's stall force; a larger load only drives "
+                "the piston into a stop)", "N")
 
     @property
     def gamma(self) -> float:

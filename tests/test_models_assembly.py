@@ -35,7 +35,8 @@ def test_packed_parameters_are_the_declared_drive_attributes():
         for c in lay.components:
             for path in c.params:
                 comp, _, name = path.partition(".")
-                want = np.atleast_1d(getattr(getattr(BASE, comp), name))
+                obj = BASE if comp == "drive" else getattr(BASE, comp)
+                want = np.atleast_1d(getattr(obj, name))
                 k = lay.p0[c.name] + c.param(path)
                 assert np.array_equal(P[k:k + want.size], want), path
 

@@ -255,3 +255,29 @@ def test_end_stops_hold_the_piston(model, direction):
     print(f"\n{model} {'extend' if direction > 0 else 'retract'}: impact {v_imp * 1e3:.1f} mm/s, "
           f"max penetration {pen.max() * 1e6:.2f} µm (bound {bound * 1e6:.1f}), final "
           f"{pen[-1] * 1e6:.4f} µm (static {static * 1e6:.4f} µm)")
+
+
+# ------------------------------------------------------- item: nu and the nuclei are used
+def test_nu_changes_the_run_when_the_transition_is_from_reynolds():
+    base = BASE.replace(**{"fluid.p_transition": None})
+    cmd = hd.commands.sine(0.5, 2.0)  # inside the underlap: small openings, laminar matters
+    a = hd.simulate(base, cmd, 0.2, model="fundamental")
+    b = hd.simulate(base.replace(**{"fluid.nu": 4 * base.fluid.nu}), cmd, 0.2,
+                    model="fundamental")
+    assert abs(a.x[-1] - b.x[-1]) > 1e-6
+
+
+def test_no_nuclei_makes_the_bulk_modulus_constant_in_the_rhs():
+    drive = BASE.replace(**{"fluid.nuclei_fraction": 0.0})
+    system = build(drive, hd.commands.sine(6.0, 3.0), model="fundamental")
+    cyl = drive.cylinder
+    ix, iv = system.state_index("load", "x"), system.state_index("load", "v")
+    ip1 = system.state_index("chambers", "p1")
+    y = system.initial_state()
+    y[ip1] = 1e5  # 1 bar gauge: the default nuclei would soften B by ~5 %
+    dy = np.empty(system.n_states)
+    system.rhs(0.1, 0.1, y, system.args, dy)
+    q1 = system.outputs_many(np.array([0.1]), np.array([0.1]), y[None, :])[0][
+        system.outputs.index("q1")]
+    v1 = cyl.v01 + cyl.a1 * y[ix]
+    assert v1 / drive.fluid.bulk * dy[ip1] == pytest.approx(q1 - cyl.a1 * y[iv], rel=1e-12)

@@ -56,6 +56,8 @@ ARCHITECTURE_TABLE = [
     ("fluid.air_fraction", "-", 0.0),
     ("fluid.p_cav", "Pa", -0.95e5),
     ("fluid.p_transition", "Pa", 1e4),
+    ("fluid.re_critical", "-", 10.0),
+    ("fluid.nuclei_fraction", "-", 1e-5),
     ("cylinder.a1", "m^2", 11.43e-4),
     ("cylinder.a2", "m^2", 5.80e-4),
     ("cylinder.stroke", "m", 0.25),
@@ -219,7 +221,7 @@ def test_invalid_value_raises_with_field_path(cls, kwargs, path):
 @pytest.mark.parametrize("bad", [NAN, INF, -INF, True, False, "1.0", None, 1j])
 def test_non_finite_bool_and_non_numbers_rejected_everywhere(path, bad):
     comp, name = path.split(".")
-    if name == "static" and bad is None:  # None is the documented "unset" value
+    if name in ("static", "p_transition") and bad is None:  # the documented "unset" value
         return
     if name == "force" and bad is None:
         bad = "none"
@@ -539,3 +541,23 @@ def test_symmetric_limit_and_bound_edges_accepted():
     assert Drive().replace(**{"cylinder.a2": 11.43e-4 / 50}).gamma == pytest.approx(50.0)
     f = 10 * 70e5 * 11.43e-4
     assert Drive().replace(**{"load.force": -f}).load.force == -f
+
+
+def test_controller_as_a_force_is_refused():
+    from hydrodrive import commands
+
+    with pytest.raises(ParameterError) as info:
+        Load(force=commands.position_control(0.1, kp=10.0))
+    assert info.value.field == "load.force" and "Controller" in str(info.value)
+    assert Load(force=commands.step(100.0)).force_is_signal
+
+
+def test_reynolds_coefficient_uses_nu_only_without_a_fixed_transition():
+    d = Drive()
+    assert d.orifice_reynolds_k == 0.0
+    d2 = d.replace(**{"fluid.p_transition": None})
+    fl = d2.fluid
+    assert d2.orifice_reynolds_k == pytest.approx(
+        0.5 * fl.rho * (fl.re_critical * fl.nu * d2.ports.w / (2 * fl.cd)) ** 2, rel=1e-15)
+    assert d2.replace(**{"fluid.nu": 2 * fl.nu}).orifice_reynolds_k == pytest.approx(
+        4 * d2.orifice_reynolds_k, rel=1e-15)

@@ -395,3 +395,27 @@ def test_chamber_rhs_signs():
     d1, d2 = chamber_rhs(1e-4, 2e-5, 0.03, a1, a2, v1, v2, b, b, 1e-6)
     assert d1 == pytest.approx(b / v1 * (1e-4 - a1 * 0.03 - 1e-6), rel=REL)
     assert d2 == pytest.approx(b / v2 * (a2 * 0.03 - 2e-5 + 1e-6), rel=REL)
+
+
+# --------------------------------------------------- gas nuclei and the Reynolds transition
+def test_no_gas_gives_the_constant_bulk_modulus():
+    for p in (PCAV + 1.0, 0.0, 1e5, 70e5):
+        assert bulk_modulus(p, B0, 0.0, PCAV, 0.0) == B0
+    # the default nuclei soften it (9.5 % at 0 bar gauge)
+    assert bulk_modulus(0.0, B0, 0.0, PCAV) < 0.95 * B0
+
+
+def test_reynolds_transition_is_laminar_for_small_openings():
+    from hydrodrive.physics.orifice import transition_pressure
+
+    # p_tr(A) = k/A^2 with k = (rho/2)(Re_c nu w/(2 Cd))^2: for dp << p_tr the flow is the
+    # laminar q = Cd A sqrt(2/rho) dp / sqrt(p_tr) = 4 Cd^2 A^2 dp/(Re_c nu w rho)
+    nu, w, re_c = 32e-6, 11.35e-3, 10.0
+    k = 0.5 * RHO * (re_c * nu * w / (2 * CD)) ** 2
+    area = 1e-9  # a 0.09 um opening
+    dp = 1e-3 * transition_pressure(area, 0.0, k)
+    q = orifice_flow(area, dp, CD, RHO, transition_pressure(area, 0.0, k))
+    assert q == pytest.approx(4 * CD**2 * area**2 * dp / (re_c * nu * w * RHO), rel=1e-6)
+    assert transition_pressure(area, 123.0, 0.0) == 123.0
+    # and a closed edge passes no flow (no NaN)
+    assert orifice_flow(0.0, 1e5, CD, RHO, transition_pressure(0.0, 0.0, k)) == 0.0

@@ -151,7 +151,7 @@ class _Component:
             md = f.metadata
             if not any(k in md for k in _BOUND_KEYS) and not md.get("real"):
                 continue
-            if getattr(self, f.name) is None and f.default is None:
+            if getattr(self, f.name) is None and (f.default is None or md.get("nullable")):
                 continue  # an optional field left unset
             numeric = {k: md[k] for k in _BOUND_KEYS if k in md and not isinstance(md[k], str)}
             self._check(f.name)  # a finite real number first
@@ -446,8 +446,19 @@ class Fluid(_Component):
         Cavitation pressure, gauge [Pa]; pressures stay above it, smoothly. Must be above
         absolute vacuum (-101325 Pa gauge), below atmospheric (< 0 gauge) and below the tank
         pressure (checked in Drive).
-    p_transition : float
-        Laminar–turbulent transition pressure of the orifice blend [Pa]; > 0.
+    p_transition : float or None
+        Laminar–turbulent transition pressure of the orifice blend [Pa]; > 0. None: each
+        opening's own transition, from ``nu`` and ``re_critical`` (see
+        :attr:`Drive.orifice_reynolds_k`).
+    re_critical : float
+        Critical Reynolds number of the orifice transition [-] (used when ``p_transition``
+        is None); Merritt (*Hydraulic Control Systems*, ch. 2) puts the laminar regime of
+        sharp-edged orifices below Reynolds numbers of about 10; in (0, 1e4].
+    nuclei_fraction : float
+        Undissolved gas always present in oil (the cavitation nuclei) [-], volume fraction
+        at atmospheric pressure, added to ``air_fraction`` in the bulk modulus
+        (physics/fluid.py); 0 makes the bulk modulus the constant ``bulk`` above p_cav;
+        in [0, 0.01).
     """
 
     _name: ClassVar[str] = "fluid"
@@ -464,11 +475,30 @@ class Fluid(_Component):
     # 0 bar gauge, so it must be > 0
     p_cav: float = _f(-0.95e5, "Pa", "cavitation pressure (gauge); pressures stay above it",
                       gt=P_VACUUM, lt=0.0)
-    p_transition: float = _f(1e4, "Pa", "laminar-turbulent transition pressure of the orifice",
-                             gt=0.0)
+    p_transition: float | None = _f(
+        1e4, "Pa", "laminar-turbulent transition pressure of the orifice blend; None: from nu "
+        "and re_critical at each opening", gt=0.0, nullable=True)
+    re_critical: float = _f(10.0, "-", "critical Reynolds number of the orifice's laminar-"
+                            "turbulent transition (used when p_transition is None)", gt=0.0,
+                            le=1e4, why="orifice transitions lie at Reynolds numbers of order "
+                            "10 to 1000")
+    nuclei_fraction: float = _f(1e-5, "-", "undissolved gas (cavitation nuclei) always present, "
+                                "volume fraction at atmospheric pressure; 0: constant bulk "
+                                "modulus", ge=0.0, lt=0.01, why="nuclei are a trace; entrained "
+                                "air is air_fraction")
 
     def __post_init__(self) -> None:
         self._check_declared()
+
+    @property
+    def p_transition_fixed(self) -> float:
+        """The fixed transition pressure [Pa]: ``p_transition``, or 0 when it is None."""
+        return 0.0 if self.p_transition is None else self.p_transition
+
+    @property
+    def gas_fraction(self) -> float:
+        """Gas volume fraction at atmospheric pressure [-]: air_fraction + nuclei_fraction."""
+        return self.air_fraction + self.nuclei_fraction
 
 
 @dataclass(frozen=True, slots=True)
@@ -586,7 +616,15 @@ class Load(_Component):
 
     def __post_init__(self) -> None:
         self._check_declared()
-        if not _is_signal(self.force):
+        if _is_signal(self.force):
+            from hydrodrive.commands.control import Controller
+
+            if isinstance(self.force, Controller):
+                raise ParameterError(
+                    "load.force", self.force, "must be a float or a signal of time; a "
+                    "Controller is a valve command (simulate(drive, controller, ...)), not a "
+                    "force", "N")
+        else:
             if isinstance(self.force, str | bytes):
                 raise ParameterError(
                     "load.force", self.force,
@@ -710,6 +748,22 @@ class Drive:
     def gamma(self) -> float:
         """Area ratio γ = cylinder.a1 / cylinder.a2 [-]."""
         return self.cylinder.a1 / self.cylinder.a2
+
+    @property
+    def orifice_reynolds_k(self) -> float:
+        """k [Pa·m^4] of the Reynolds-number transition p_tr(A) = k/A^2 of a port of area A
+        (0 when ``fluid.p_transition`` is given).
+
+        The orifice law turns laminar below the critical Reynolds number Re_c (Merritt,
+        *Hydraulic Control Systems*, ch. 2): Re = u·D_h/ν with the jet velocity
+        u = Cd·√(2Δp/ρ) and the hydraulic diameter D_h = 2·A/w of a slot of width w (the
+        area gradient) and opening A/w. Re = Re_c at Δp = p_tr = (ρ/2)·(Re_c·ν·w/(2·Cd·A))²,
+        which the blend of physics/orifice.py uses as its transition pressure.
+        """
+        fl = self.fluid
+        if fl.p_transition is not None:
+            return 0.0
+        return 0.5 * fl.rho * (fl.re_critical * fl.nu * self.ports.w / (2.0 * fl.cd)) ** 2
 
     def replace(self, **changes: Any) -> Drive:
         """Return a validated copy with components or single fields changed.

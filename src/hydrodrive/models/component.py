@@ -35,6 +35,8 @@ _WIDTH = {"ports.edge_laps": 4}
 
 def _resolve(drive: Any, path: str) -> Any:
     comp, _, name = path.partition(".")
+    if comp == "drive":  # a quantity of the whole drive (a property of Drive)
+        return getattr(drive, name)
     return getattr(getattr(drive, comp), name)
 
 

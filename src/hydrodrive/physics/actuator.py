@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from hydrodrive.physics.orifice import orifice_flow
+from hydrodrive.physics.orifice import orifice_flow, transition_pressure
 
 
 @njit(cache=True, error_model="numpy")
@@ -37,7 +37,8 @@ def chamber_pressures(ple: float, x: float, gamma: float, ps: float) -> tuple[fl
 
 @njit(cache=True, error_model="numpy")
 def load_flow(
-    av1: float, av2: float, p2: float, gamma: float, ps: float, cd: float, rho: float, p_tr: float
+    av1: float, av2: float, p2: float, gamma: float, ps: float, cd: float, rho: float,
+    p_tr: float, k_re: float = 0.0,
 ) -> float:
     """Effective load flow QLE [m^3/s] (eq 26).
 
@@ -57,8 +58,12 @@ def load_flow(
         Supply pressure above tank [Pa].
     cd, rho, p_tr : float
         Discharge coefficient [-], density [kg/m^3], laminar transition pressure [Pa].
+    k_re : float
+        Reynolds-number transition coefficient [Pa·m^4] (physics/orifice.py
+        ``transition_pressure``); 0: the fixed ``p_tr``.
     """
-    q2 = orifice_flow(av1, p2, cd, rho, p_tr) - orifice_flow(av2, ps - p2, cd, rho, p_tr)
+    q2 = (orifice_flow(av1, p2, cd, rho, transition_pressure(av1, p_tr, k_re))
+          - orifice_flow(av2, ps - p2, cd, rho, transition_pressure(av2, p_tr, k_re)))
     return 0.5 * (1.0 + gamma) * q2
 
 

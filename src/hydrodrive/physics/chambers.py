@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from hydrodrive.physics.orifice import orifice_flow
+from hydrodrive.physics.orifice import orifice_flow, transition_pressure
 
 
 @njit(cache=True, error_model="numpy")
@@ -35,6 +35,7 @@ def chamber_flows(
     cd: float,
     rho: float,
     p_tr: float,
+    k_re: float = 0.0,
 ) -> tuple[float, float]:
     """Valve flows Q1 into chamber 1 and Q2 out of chamber 2 [m^3/s] (eqs 6-7).
 
@@ -48,9 +49,14 @@ def chamber_flows(
         Supply and tank pressure [Pa].
     cd, rho, p_tr : float
         Discharge coefficient [-], density [kg/m^3], laminar transition pressure [Pa].
+    k_re : float
+        Reynolds-number transition coefficient [Pa·m^4] (physics/orifice.py
+        ``transition_pressure``); 0: the fixed ``p_tr`` for every edge.
     """
-    q1 = orifice_flow(a_pa, ps - p1, cd, rho, p_tr) - orifice_flow(a_at, p1 - pt, cd, rho, p_tr)
-    q2 = orifice_flow(a_bt, p2 - pt, cd, rho, p_tr) - orifice_flow(a_pb, ps - p2, cd, rho, p_tr)
+    q1 = (orifice_flow(a_pa, ps - p1, cd, rho, transition_pressure(a_pa, p_tr, k_re))
+          - orifice_flow(a_at, p1 - pt, cd, rho, transition_pressure(a_at, p_tr, k_re)))
+    q2 = (orifice_flow(a_bt, p2 - pt, cd, rho, transition_pressure(a_bt, p_tr, k_re))
+          - orifice_flow(a_pb, ps - p2, cd, rho, transition_pressure(a_pb, p_tr, k_re)))
     return q1, q2
 
 

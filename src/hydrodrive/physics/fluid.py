@@ -12,11 +12,13 @@ where :math:`p_g` is the gas pressure measured from the cavitation pressure
 :math:`p_{g,0} = -p_{cav}` is its value at atmospheric pressure (0 gauge).
 
 As :math:`p \\to p_{cav}` the gas takes up the volume and :math:`B_e \\to p_g/\\alpha \\to 0`:
-the pressure approaches the cavitation pressure exponentially and never crosses it (SPEC §8
-pitfall 2: a clamp would make the integrators chatter). Every oil holds some undissolved gas
-— the cavitation nuclei — so a floor ``ALPHA_NUCLEI = 1e-5`` is always added to the user's
-``air_fraction``. It softens B by 9.5 % at 0 bar gauge, by 0.1 % at 8 bar and by < 0.003 %
-at 70 bar. ``p_g`` is a softplus of ``p − p_cav`` (width ``P_SMOOTH`` = 100 Pa) so the
+the pressure approaches the cavitation pressure exponentially and never crosses it (a clamp
+would make the integrators chatter; docs/models.md, numerical notes). Every oil holds some
+undissolved gas — the cavitation nuclei — so ``fluid.nuclei_fraction`` (default
+``ALPHA_NUCLEI = 1e-5``) is added to the user's ``air_fraction``. It softens B by 9.5 % at 0
+bar gauge, by 0.1 % at 8 bar and by < 0.003 % at 70 bar; with ``nuclei_fraction = 0`` and
+``air_fraction = 0`` the bulk modulus is the constant ``bulk``.
+``p_g`` is a softplus of ``p − p_cav`` (width ``P_SMOOTH`` = 100 Pa) so the
 formula stays finite and smooth if a step overshoots below p_cav.
 """
 
@@ -26,7 +28,10 @@ import math
 
 from numba import njit
 
-ALPHA_NUCLEI = 1e-5  # [-] undissolved gas always present (cavitation nuclei)
+from hydrodrive.params import Fluid
+
+#: [-] default undissolved gas (cavitation nuclei): the default of fluid.nuclei_fraction
+ALPHA_NUCLEI: float = Fluid.__dataclass_fields__["nuclei_fraction"].default
 P_SMOOTH = 100.0  # [Pa] width of the softplus that keeps the gas pressure positive
 PG_TINY = 1e-100  # [Pa] below this gas pressure B_e is its limit p_g (formula would be 0/0)
 PG_FLOOR = 1e-200  # [Pa] floor of B_e there, so that V/B_e stays finite
@@ -50,7 +55,9 @@ def gas_pressure(p: float, p_cav: float) -> float:
 
 
 @njit(cache=True, error_model="numpy")
-def bulk_modulus(p: float, bulk: float, air_fraction: float, p_cav: float) -> float:
+def bulk_modulus(
+    p: float, bulk: float, air_fraction: float, p_cav: float, nuclei: float = ALPHA_NUCLEI
+) -> float:
     """Effective bulk modulus of oil with gas at gauge pressure ``p`` [Pa].
 
     Parameters
@@ -60,15 +67,21 @@ def bulk_modulus(p: float, bulk: float, air_fraction: float, p_cav: float) -> fl
     bulk : float
         Bulk modulus of the gas-free oil [Pa].
     air_fraction : float
-        Entrained gas volume fraction at atmospheric pressure [-] (``ALPHA_NUCLEI`` is added).
+        Entrained gas volume fraction at atmospheric pressure [-].
     p_cav : float
         Cavitation pressure, gauge [Pa], < 0.
+    nuclei : float
+        Undissolved gas always present (``fluid.nuclei_fraction``) [-], added to
+        ``air_fraction``; default ``ALPHA_NUCLEI``. With no gas at all (both 0) B_e = bulk.
 
     Returns
     -------
     float
         Effective bulk modulus [Pa], > 0, -> 0 as p -> p_cav.
     """
+    c = (air_fraction + nuclei) * (-p_cav)
+    if c == 0.0:
+        return bulk  # no gas: the liquid's own, constant modulus
     pg = gas_pressure(p, p_cav)
     if pg < PG_TINY:
         # Far below p_cav the softplus underflows (to exactly 0 below p_cav − 74.5 kPa, where
@@ -77,7 +90,6 @@ def bulk_modulus(p: float, bulk: float, air_fraction: float, p_cav: float) -> fl
         return max(pg, PG_FLOOR)
     # B_e = (1 + α)/(1/B + α/p_g) with α = c/p_g, c = α_0·(−p_cav) [Pa], written with one
     # division that depends on the pressure (1/B is ready before p is)
-    c = (air_fraction + ALPHA_NUCLEI) * (-p_cav)
     return pg * (pg + c) / (pg * pg * (1.0 / bulk) + c)
 
 

@@ -47,3 +47,18 @@ def orifice_flow(area: float, dp: float, cd: float, rho: float, p_tr: float) -> 
     """
     # sqrt(sqrt()) is the 1/4 power, several times faster than pow
     return cd * area * math.sqrt(2.0 / rho) * dp / math.sqrt(math.sqrt(dp * dp + p_tr * p_tr))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def transition_pressure(area: float, p_tr: float, k_re: float) -> float:
+    """Transition pressure [Pa] of an opening of ``area`` [m^2] for the blend above.
+
+    ``p_tr`` [Pa] is a fixed transition; ``k_re`` [Pa·m^4] > 0 adds the Reynolds-number
+    transition k_re/area² of :attr:`hydrodrive.params.Drive.orifice_reynolds_k` (Merritt,
+    *Hydraulic Control Systems*, ch. 2: laminar below a critical Reynolds number, so a
+    narrower opening stays laminar to a higher pressure drop). With ``k_re = 0`` it is
+    ``p_tr``.
+    """
+    if k_re > 0.0:
+        return p_tr + k_re / (area * area)
+    return p_tr

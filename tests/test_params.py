@@ -561,3 +561,14 @@ def test_reynolds_coefficient_uses_nu_only_without_a_fixed_transition():
         0.5 * fl.rho * (fl.re_critical * fl.nu * d2.ports.w / (2 * fl.cd)) ** 2, rel=1e-15)
     assert d2.replace(**{"fluid.nu": 2 * fl.nu}).orifice_reynolds_k == pytest.approx(
         4 * d2.orifice_reynolds_k, rel=1e-15)
+
+
+def test_architecture_doc_parameter_table_is_generated_from_the_metadata():
+    from pathlib import Path
+
+    from hydrodrive.params import markdown_table
+
+    doc = (Path(__file__).parents[1] / "docs" / "architecture.md").read_text(encoding="utf-8")
+    start = doc.index("<!-- params-table:start -->\n") + len("<!-- params-table:start -->\n")
+    end = doc.index("<!-- params-table:end -->")
+    assert doc[start:end] == markdown_table()

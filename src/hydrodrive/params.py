@@ -41,6 +41,7 @@ __all__ = [
     "DESCRIPTIONS",
     "UNITS",
     "field_specs",
+    "markdown_table",
     "Cylinder",
     "Drive",
     "Fluid",
@@ -900,3 +901,29 @@ def field_specs() -> list[dict[str, Any]]:
             out.append({"name": f"{comp}.{f.name}", "unit": md["unit"], "default": f.default,
                         "bounds": bounds, "why": md.get("why", ""), "doc": md["doc"]})
     return out
+
+
+def _fmt(value: Any) -> str:
+    if value is None:
+        return "None"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def markdown_table() -> str:
+    """The parameter table of docs/architecture.md, generated from :func:`field_specs`.
+
+    Columns: field, unit, default, allowed (bounds and the reason), meaning. The test suite
+    checks that the docs hold exactly this text.
+    """
+    ops = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+    rows = ["| field | unit | default | allowed | meaning |", "|---|---|---|---|---|"]
+    for sp in field_specs():
+        allowed = ", ".join(f"{ops[k]} {_fmt(v)}" for k, v in sp["bounds"].items())
+        if sp["why"]:
+            allowed += f" ({sp['why']})"
+        doc = sp["doc"].replace("|", "/")
+        rows.append(f"| {sp['name']} | {sp['unit']} | {_fmt(sp['default'])} | {allowed} | "
+                    f"{doc} |")
+    return "\n".join(rows) + "\n"

@@ -256,7 +256,7 @@ def build(drive: Drive, command, *, model: str = "generalised", x_factor: str = 
     x_factor : {"exact", "quartic", "quartic-exact", "numerical"}
         How the generalised model evaluates X.
     x_rate : bool
-        Include the compressibility flow of the moving X (SPEC §3; not in the paper).
+        Include the compressibility flow of the moving X (docs/models.md; not in the paper).
     """
     if not isinstance(drive, Drive):
         raise ParameterError("drive", type(drive).__name__, "must be a hydrodrive.Drive")

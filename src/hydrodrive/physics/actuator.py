@@ -1,4 +1,5 @@
-"""The generalised (Leaney) actuator: one pressure state PLE (SPEC §3; paper eqs 16-26).
+"""The generalised (Leaney) actuator: one pressure state PLE (paper eqs 16-26;
+docs/models.md, "The two models").
 
 Pressures are measured from tank (the paper's eqs 17-22 take PT = 0): ``ps`` here is
 Ps − PT and the returned chamber pressures are relative to PT.
@@ -80,7 +81,7 @@ def ple_rhs(
     ps: float,
     dxdt: float,
 ) -> float:
-    """dPLE/dt [Pa/s] (eqs 23-24, with the optional X-rate term of SPEC §3).
+    """dPLE/dt [Pa/s] (eqs 23-24, with the optional X-rate term of docs/models.md).
 
     With one bulk modulus B and ``dxdt = 0`` this is eq 23, dPLE/dt = 4B/VTE·(QLE − AE·v)
     with VTE = (1+γ)(γ²V1 + V2)/(1+γ³) (eq 24). Chamber volumes are weighted by their own

@@ -1,4 +1,4 @@
-"""The fundamental two-chamber model (SPEC §2; source paper eqs 6-7, 10-15).
+"""The fundamental two-chamber model (source paper eqs 6-7, 10-15).
 
 Flows into chamber 1 and out of chamber 2, with signed orifice laws so that a pressure above
 supply or below tank reverses the flow instead of giving NaN (eqs 6-7 with AV1..AV4 kept

@@ -5,8 +5,9 @@ Turbulent orifice law (source paper eqs 6-9; Merritt, *Hydraulic Control Systems
 .. math:: q = C_d A \\sqrt{2/\\rho}\\,\\mathrm{sign}(\\Delta p)\\sqrt{|\\Delta p|}
 
 has an infinite slope at :math:`\\Delta p = 0`, which stalls implicit and explicit
-integrators alike (SPEC §8 pitfall 3). Below a transition pressure :math:`p_{tr}` real
-orifices turn laminar; the C-infinity blend used by Simscape's orifice blocks (SPEC §7)
+integrators alike (docs/models.md, the integrator section). Below a transition pressure
+:math:`p_{tr}` real orifices turn laminar; the C-infinity blend used by Simscape's orifice
+blocks
 
 .. math:: q = C_d A \\sqrt{2/\\rho}\\;\\frac{\\Delta p}{(\\Delta p^2 + p_{tr}^2)^{1/4}}
 

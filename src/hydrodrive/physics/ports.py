@@ -1,4 +1,4 @@
-"""Port openings of a four-way spool valve with lap and radial clearance (SPEC §1, eq 46).
+"""Port openings of a four-way spool valve with lap and radial clearance (paper eq 46).
 
 Edges: P→A and B→T open for positive spool travel, A→T and P→B for negative. With lap
 ``u_e`` of edge e (> 0 underlap, 0 zero lap, < 0 overlap) the geometric opening is
@@ -52,7 +52,7 @@ def port_areas(
     lap_pb: float,
     clearance: float,
 ) -> tuple[float, float, float, float]:
-    """Areas of the four metering edges (SPEC §1, eq 46 generalised to a lap per edge).
+    """Areas of the four metering edges (paper eq 46 generalised to a lap per edge).
 
     Parameters
     ----------

@@ -116,7 +116,7 @@ def get(name: str) -> Drive:
 
 
 def moog76_102() -> Drive:
-    """The default rig of SPEC §6 (the paper's Moog 76-102 rig, assumptions filled in)."""
+    """The default rig (the paper's Moog 76-102 rig, assumptions filled in)."""
     return get("moog76-102")
 
 

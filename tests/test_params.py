@@ -572,3 +572,9 @@ def test_architecture_doc_parameter_table_is_generated_from_the_metadata():
     start = doc.index("<!-- params-table:start -->\n") + len("<!-- params-table:start -->\n")
     end = doc.index("<!-- params-table:end -->")
     assert doc[start:end] == markdown_table()
+
+
+def test_valve_stages_round_trip_through_json():
+    d = Drive().replace(**{"valve.stages": ("lag", "second-order")})
+    back = Drive.from_dict(json.loads(json.dumps(d.to_dict())))
+    assert back == d and back.valve.chain == ("lag", "second-order")

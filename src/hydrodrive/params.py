@@ -212,7 +212,7 @@ class _Component:
         for name in self.field_names():
             value = getattr(self, name)
             if isinstance(value, tuple):
-                value = [float(v) for v in value]
+                value = [v if isinstance(v, str) else float(v) for v in value]
             elif _is_signal(value):
                 value = repr(value)
             out[name] = value

@@ -890,7 +890,7 @@ def field_specs() -> list[dict[str, Any]]:
     >>> spec["fluid.cd"]["bounds"]
     {'gt': 0.0, 'le': 1.0}
     >>> spec["supply.ps"]["bounds"]
-    {'gt': 'supply.pt'}
+    {'gt': 'supply.pt', 'le': 1000000000.0}
     """
     out = []
     for comp, cls in _COMPONENTS.items():

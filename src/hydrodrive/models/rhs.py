@@ -14,10 +14,17 @@ from numba import njit
 
 from hydrodrive.models.assemblies import ASSEMBLIES, _fundamental, _generalised
 
-# the offsets of each assembly as frozen globals: the model bodies inline into one function
-# here, as they would into an integrator that takes the RHS as an argument
-_I0, _I1, _I2, _I3, _I4, _I5 = (a.ix for a in ASSEMBLIES.values())
-assert [a.model for a in ASSEMBLIES.values()] == ["generalised"] * 3 + ["fundamental"] * 3
+_A = list(ASSEMBLIES.values())
+assert [(a.model, a.stages) for a in _A] == [
+    ("generalised", ("lag",)), ("generalised", ("second-order",)),
+    ("generalised", ("lag", "second-order")), ("fundamental", ("lag",)),
+    ("fundamental", ("second-order",)), ("fundamental", ("lag", "second-order"))]
+# The one-stage lag assemblies (every paper case) inline here with their offsets as frozen
+# globals, as they would into an integrator that takes the RHS as an argument; the others
+# are called (inlining all six made one function too large for LLVM to inline the physics
+# kernels into, 15-20 % slower on the fundamental model).
+_I0, _I3 = _A[0].ix, _A[3].ix
+_R1, _R2, _R4, _R5 = _A[1].rhs, _A[2].rhs, _A[4].rhs, _A[5].rhs
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -27,13 +34,13 @@ def rhs(t, t_ref, y, P, IP, terms, table, fterms, ftable, ctrl, dy):
     k = IP[IP.shape[0] - 1]
     if k == 0:
         _generalised(t, t_ref, y, args, dy, dy, False, _I0)
-    elif k == 1:
-        _generalised(t, t_ref, y, args, dy, dy, False, _I1)
-    elif k == 2:
-        _generalised(t, t_ref, y, args, dy, dy, False, _I2)
     elif k == 3:
         _fundamental(t, t_ref, y, args, dy, dy, False, _I3)
+    elif k == 1:
+        _R1(t, t_ref, y, args, dy)
+    elif k == 2:
+        _R2(t, t_ref, y, args, dy)
     elif k == 4:
-        _fundamental(t, t_ref, y, args, dy, dy, False, _I4)
+        _R4(t, t_ref, y, args, dy)
     else:
-        _fundamental(t, t_ref, y, args, dy, dy, False, _I5)
+        _R5(t, t_ref, y, args, dy)

@@ -63,6 +63,9 @@ def load_flow(
         Reynolds-number transition coefficient [Pa·m^4] (physics/orifice.py
         ``transition_pressure``); 0: the fixed ``p_tr``.
     """
+    if k_re == 0.0:
+        q2 = orifice_flow(av1, p2, cd, rho, p_tr) - orifice_flow(av2, ps - p2, cd, rho, p_tr)
+        return 0.5 * (1.0 + gamma) * q2
     q2 = (orifice_flow(av1, p2, cd, rho, transition_pressure(av1, p_tr, k_re))
           - orifice_flow(av2, ps - p2, cd, rho, transition_pressure(av2, p_tr, k_re)))
     return 0.5 * (1.0 + gamma) * q2

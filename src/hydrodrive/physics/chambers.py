@@ -53,6 +53,12 @@ def chamber_flows(
         Reynolds-number transition coefficient [Pa·m^4] (physics/orifice.py
         ``transition_pressure``); 0: the fixed ``p_tr`` for every edge.
     """
+    if k_re == 0.0:
+        q1 = (orifice_flow(a_pa, ps - p1, cd, rho, p_tr)
+              - orifice_flow(a_at, p1 - pt, cd, rho, p_tr))
+        q2 = (orifice_flow(a_bt, p2 - pt, cd, rho, p_tr)
+              - orifice_flow(a_pb, ps - p2, cd, rho, p_tr))
+        return q1, q2
     q1 = (orifice_flow(a_pa, ps - p1, cd, rho, transition_pressure(a_pa, p_tr, k_re))
           - orifice_flow(a_at, p1 - pt, cd, rho, transition_pressure(a_at, p_tr, k_re)))
     q2 = (orifice_flow(a_bt, p2 - pt, cd, rho, transition_pressure(a_bt, p_tr, k_re))

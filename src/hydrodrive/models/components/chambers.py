@@ -45,8 +45,11 @@ def chambers_rhs(xs, x, v, y, s, P, p, pp, pf, pc, dy):
     a_pa, a_bt, a_at, a_pb = ports.areas(xs, P, pp)
     av1 = 0.5 * (a_pa + a_bt)
     av2 = 0.5 * (a_at + a_pb)
-    q1, q2 = chamber_flows(p1, p2, a_pa, a_bt, a_at, a_pb, ps, pt, P[pf + fluid.CD],
-                           P[pf + fluid.RHO], P[pf + fluid.PTR], P[pf + fluid.KRE])  # eqs 6-7
+    cd, rho, ptr, kre = P[pf + fluid.CD], P[pf + fluid.RHO], P[pf + fluid.PTR], P[pf + fluid.KRE]
+    if kre > 0.0:  # each opening's Reynolds-number transition (one test per call, not per edge)
+        q1, q2 = chamber_flows(p1, p2, a_pa, a_bt, a_at, a_pb, ps, pt, cd, rho, ptr, kre)
+    else:  # eqs 6-7
+        q1, q2 = chamber_flows(p1, p2, a_pa, a_bt, a_at, a_pb, ps, pt, cd, rho, ptr)
     b1 = fluid.bulk(p1, P, pf)
     b2 = fluid.bulk(p2, P, pf)
     a1, a2 = P[pc + cylinder.A1], P[pc + cylinder.A2]

@@ -64,7 +64,11 @@ def generalised_rhs(xs, dxs, x, v, y, s, P, p, pp, pf, pc, IP, i, dy):
     b2 = fluid.bulk(p2, P, pf)
     a1, a2 = P[pc + cylinder.A1], P[pc + cylinder.A2]
     ql = P[pc + cylinder.KLEAK] * (p1 - p2)
-    qle = load_flow(av1, av2, p2r, gamma, psr, cd, rho, ptr, P[pf + fluid.KRE]) - ql  # eq 26
+    kre = P[pf + fluid.KRE]
+    if kre > 0.0:  # each opening's Reynolds-number transition
+        qle = load_flow(av1, av2, p2r, gamma, psr, cd, rho, ptr, kre) - ql
+    else:
+        qle = load_flow(av1, av2, p2r, gamma, psr, cd, rho, ptr) - ql  # eq 26
     dxdt = 0.0
     if IP[i + _XRATE] == 1:
         # dX/dt = dX/dxs · dxs/dt by a central difference over 1e-3 of the lap. A zero-lapped

@@ -44,6 +44,7 @@ ARCHITECTURE_TABLE = [
     ("valve.order", "-", 1),
     ("valve.wn", "rad/s", 2 * math.pi * 100),
     ("valve.zeta", "-", 0.7),
+    ("valve.stages", "-", None),
     ("ports.w", "m", 11.35e-3),
     ("ports.underlap", "m", 4.5e-6),
     ("ports.laps", "m", None),
@@ -55,6 +56,8 @@ ARCHITECTURE_TABLE = [
     ("fluid.air_fraction", "-", 0.0),
     ("fluid.p_cav", "Pa", -0.95e5),
     ("fluid.p_transition", "Pa", 1e4),
+    ("fluid.re_critical", "-", 10.0),
+    ("fluid.nuclei_fraction", "-", 1e-5),
     ("cylinder.a1", "m^2", 11.43e-4),
     ("cylinder.a2", "m^2", 5.80e-4),
     ("cylinder.stroke", "m", 0.25),
@@ -130,8 +133,8 @@ def test_frozen_slots_hashable_picklable():
 
 
 def test_values_are_normalised_to_float():
-    c = Cylinder(a1=1, stroke=np.float32(0.5))
-    assert type(c.a1) is float and type(c.stroke) is float
+    c = Cylinder(a1=1, a2=1, stroke=np.float32(0.5))
+    assert type(c.a1) is float and type(c.a2) is float and type(c.stroke) is float
     assert Valve(order=2.0).order == 2 and type(Valve(order=2.0).order) is int
     assert Ports(laps=[1e-6, 2e-6, 0, -1e-6]).laps == (1e-6, 2e-6, 0.0, -1e-6)
 
@@ -218,7 +221,7 @@ def test_invalid_value_raises_with_field_path(cls, kwargs, path):
 @pytest.mark.parametrize("bad", [NAN, INF, -INF, True, False, "1.0", None, 1j])
 def test_non_finite_bool_and_non_numbers_rejected_everywhere(path, bad):
     comp, name = path.split(".")
-    if name == "static" and bad is None:  # None is the documented "unset" value
+    if name in ("static", "p_transition") and bad is None:  # the documented "unset" value
         return
     if name == "force" and bad is None:
         bad = "none"
@@ -433,11 +436,20 @@ def _pos(lo, hi):
     return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
 
 
+def _drive(valve, ports, fluid, cyl, load, ps, pt, gamma, vfrac, a1):
+    # within the cross-field bounds: gamma = a1/a2 in [1, 50], dead volumes above the end
+    # stop's squeeze ps·a1·a2/k, the constant force within 10·ps·a1 (params.Drive)
+    a2 = a1 / gamma
+    squeeze = (pt + ps) * a1 * a2 / cyl.endstop_stiffness
+    cyl = cyl.replace(a1=a1, a2=a2, v01=cyl.v01 + (1 + vfrac) * squeeze,
+                      v02=cyl.v02 + (1 + vfrac) * squeeze)
+    load = load.replace(force=max(-10 * (pt + ps) * a1, min(load.force, 10 * (pt + ps) * a1)))
+    return Drive(valve=valve, ports=ports, fluid=fluid, cylinder=cyl, load=load,
+                 supply=Supply(ps=pt + ps, pt=pt))
+
+
 valid_drives = st.builds(
-    lambda valve, ports, fluid, cyl, load, ps, pt: Drive(
-        valve=valve, ports=ports, fluid=fluid, cylinder=cyl, load=load,
-        supply=Supply(ps=pt + ps, pt=pt),
-    ),
+    _drive,
     st.builds(Valve, ka=_pos(1e-6, 1.0), ks=_pos(1e-6, 1.0), tau=_pos(1e-5, 1.0),
               stroke=_pos(1e-6, 1e-2), order=st.sampled_from([1, 2]), wn=_pos(1.0, 1e5),
               zeta=_pos(1e-3, 10.0)),
@@ -445,16 +457,19 @@ valid_drives = st.builds(
               laps=st.none() | st.tuples(*[_pos(-1e-4, 1e-4)] * 4),
               radial_clearance=_pos(0.0, 1e-5)),
     st.builds(Fluid, rho=_pos(100.0, 2000.0), nu=_pos(1e-7, 1e-3), cd=_pos(1e-3, 1.0),
-              bulk=_pos(1e6, 1e10), air_fraction=_pos(0.0, 0.5), p_cav=_pos(-1e5, -1e3),
+              bulk=_pos(1e7, 1e10), air_fraction=_pos(0.0, 0.5), p_cav=_pos(-1e5, -1e3),
               p_transition=_pos(1.0, 1e6)),
-    st.builds(Cylinder, a1=_pos(1e-6, 1.0), a2=_pos(1e-6, 1.0), stroke=_pos(1e-3, 10.0),
+    st.builds(Cylinder, a1=st.just(1.0), a2=st.just(1.0), stroke=_pos(1e-3, 10.0),
               v01=_pos(0.0, 1e-2), v02=_pos(0.0, 1e-2), leakage=_pos(0.0, 1e-9),
-              endstop_stiffness=_pos(0.0, 1e10), endstop_damping=_pos(0.0, 1e7)),
+              endstop_stiffness=_pos(1e3, 1e10), endstop_damping=_pos(0.0, 1e7)),
     st.builds(Load, mass=_pos(1e-3, 1e5), viscous=_pos(0.0, 1e6), coulomb=_pos(0.0, 1e4),
               static=st.none(), v_stribeck=_pos(1e-6, 1.0), v_smooth=_pos(1e-7, 1.0),
               force=_pos(-1e6, 1e6)),
     _pos(1.0, 1e8),
     _pos(0.0, 1e6),
+    _pos(1.0, 50.0),
+    _pos(0.01, 10.0),
+    _pos(1e-6, 1.0),
 )
 
 
@@ -496,3 +511,70 @@ def test_random_invalid_values_raise_with_field_path(case):
         Drive().replace(**{path: bad})
     assert path in str(info.value)
     assert info.value.field == path
+
+
+# ------------------------------------------------- physically impossible or meaningless values
+@pytest.mark.parametrize("changes, field, text", [
+    # k = 0 let a 10 V step drive the piston to x = 1.038 m on a 0.25 m stroke
+    ({"cylinder.endstop_stiffness": 0.0}, "cylinder.endstop_stiffness", "leave the stroke"),
+    # no dead volume: the end stop's penetration empties the chamber (x = -40.6 um)
+    ({"cylinder.v01": 0.0}, "cylinder.v01", "supply.ps*a1*a2/endstop_stiffness"),
+    ({"cylinder.v02": 0.0}, "cylinder.v02", "supply.ps*a1*a2/endstop_stiffness"),
+    ({"cylinder.a2": 12e-4}, "cylinder.a2", "must be <= cylinder.a1"),  # A2 > A1
+    ({"cylinder.a2": 2e-5}, "cylinder.a2", "gamma = A1/A2 <= 50"),
+    ({"cylinder.a1": 1e308, "cylinder.a2": 1e-308}, "cylinder.a1", "<= 10"),
+    ({"fluid.bulk": 1e-300}, "fluid.bulk", ">= 1e+07"),
+    ({"supply.ps": 1e300}, "supply.ps", "<= 1e+09"),
+    ({"load.force": 1e300}, "load.force", "stall force"),
+    ({"load.force": -1e6}, "load.force", "stall force"),
+])
+def test_meaningless_values_are_refused(changes, field, text):
+    with pytest.raises(ParameterError) as info:
+        Drive().replace(**changes)
+    assert info.value.field == field
+    assert text in str(info.value)
+
+
+def test_symmetric_limit_and_bound_edges_accepted():
+    d = Drive().replace(**{"cylinder.a2": 11.43e-4})  # gamma = 1: a rod of vanishing area
+    assert d.gamma == 1.0
+    assert Drive().replace(**{"cylinder.a2": 11.43e-4 / 50}).gamma == pytest.approx(50.0)
+    f = 10 * 70e5 * 11.43e-4
+    assert Drive().replace(**{"load.force": -f}).load.force == -f
+
+
+def test_controller_as_a_force_is_refused():
+    from hydrodrive import commands
+
+    with pytest.raises(ParameterError) as info:
+        Load(force=commands.position_control(0.1, kp=10.0))
+    assert info.value.field == "load.force" and "Controller" in str(info.value)
+    assert Load(force=commands.step(100.0)).force_is_signal
+
+
+def test_reynolds_coefficient_uses_nu_only_without_a_fixed_transition():
+    d = Drive()
+    assert d.orifice_reynolds_k == 0.0
+    d2 = d.replace(**{"fluid.p_transition": None})
+    fl = d2.fluid
+    assert d2.orifice_reynolds_k == pytest.approx(
+        0.5 * fl.rho * (fl.re_critical * fl.nu * d2.ports.w / (2 * fl.cd)) ** 2, rel=1e-15)
+    assert d2.replace(**{"fluid.nu": 2 * fl.nu}).orifice_reynolds_k == pytest.approx(
+        4 * d2.orifice_reynolds_k, rel=1e-15)
+
+
+def test_architecture_doc_parameter_table_is_generated_from_the_metadata():
+    from pathlib import Path
+
+    from hydrodrive.params import markdown_table
+
+    doc = (Path(__file__).parents[1] / "docs" / "architecture.md").read_text(encoding="utf-8")
+    start = doc.index("<!-- params-table:start -->\n") + len("<!-- params-table:start -->\n")
+    end = doc.index("<!-- params-table:end -->")
+    assert doc[start:end] == markdown_table()
+
+
+def test_valve_stages_round_trip_through_json():
+    d = Drive().replace(**{"valve.stages": ("lag", "second-order")})
+    back = Drive.from_dict(json.loads(json.dumps(d.to_dict())))
+    assert back == d and back.valve.chain == ("lag", "second-order")

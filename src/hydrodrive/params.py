@@ -40,6 +40,8 @@ from hydrodrive.errors import ParameterError
 __all__ = [
     "DESCRIPTIONS",
     "UNITS",
+    "field_specs",
+    "markdown_table",
     "Cylinder",
     "Drive",
     "Fluid",
@@ -51,11 +53,22 @@ __all__ = [
 
 #: Absolute vacuum in gauge pressure [Pa] (one standard atmosphere below zero).
 P_VACUUM = -101325.0
+#: Largest constant external force, in units of the supply's stall force ps·max(a1, a2).
+FORCE_MAX = 10.0
 
 
-def _f(default: Any, unit: str, doc: str) -> Any:
-    """A dataclass field carrying its unit and description as metadata."""
-    return field(default=default, metadata={"unit": unit, "doc": doc})
+_BOUND_KEYS = ("gt", "ge", "lt", "le")
+
+
+def _f(default: Any, unit: str, doc: str, **bounds: Any) -> Any:
+    """A dataclass field carrying its unit, description and bounds as metadata.
+
+    ``bounds``: any of ``gt``, ``ge``, ``lt``, ``le`` (a number, or the name of another field
+    of the same component whose value is the bound), and ``why`` (the reason for a bound,
+    shown in the error message and in :func:`field_specs`). A field with bounds is checked by
+    :meth:`_Component._check_declared`.
+    """
+    return field(default=default, metadata={"unit": unit, "doc": doc, **bounds})
 
 
 # --------------------------------------------------------------------------------- checks
@@ -138,6 +151,34 @@ class _Component:
             raise
         self._set(name, value)
 
+    def _check_declared(self) -> None:
+        """Check every field whose metadata declares bounds (numbers or other fields); a field
+        bounded by another field is checked after the fields with numeric bounds."""
+        fields_ = sorted(dataclasses.fields(self),  # type: ignore[arg-type]
+                         key=lambda f: any(isinstance(f.metadata.get(k), str)
+                                           for k in _BOUND_KEYS))
+        for f in fields_:
+            md = f.metadata
+            if not any(k in md for k in _BOUND_KEYS) and not md.get("real"):
+                continue
+            if getattr(self, f.name) is None and (f.default is None or md.get("nullable")):
+                continue  # an optional field left unset
+            numeric = {k: md[k] for k in _BOUND_KEYS if k in md and not isinstance(md[k], str)}
+            self._check(f.name)  # a finite real number first
+            for k, b in numeric.items():
+                # the reason, if any, is that of a bound other than the sign
+                note = (f" ({md['why']})" if "why" in md and (b != 0.0 or len(numeric) == 1)
+                        else "")
+                self._check(f.name, f"{_bounds_text({k: b})}{note}" if note else "", **{k: b})
+            for k in _BOUND_KEYS:
+                if isinstance(md.get(k), str):
+                    other = getattr(self, md[k])
+                    op = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}[k]
+                    why = f"must be {op} {self._name}.{md[k]} = {other:g} {md['unit']}"
+                    if "why_field" in md:
+                        why += f" ({md['why_field']})"
+                    self._check(f.name, why, **{k: other})
+
     @classmethod
     def field_names(cls) -> list[str]:
         """Names of the fields, in declaration order."""
@@ -180,7 +221,7 @@ class _Component:
         for name in self.field_names():
             value = getattr(self, name)
             if isinstance(value, tuple):
-                value = [float(v) for v in value]
+                value = [v if isinstance(v, str) else float(v) for v in value]
             elif _is_signal(value):
                 value = repr(value)
             out[name] = value
@@ -203,6 +244,11 @@ class _Component:
             raise ParameterError(cls._name, d, "must be a mapping of field names to values")
         cls._check_keys(d)
         return cls(**dict(d))
+
+
+def _bounds_text(bounds: Mapping[str, float]) -> str:
+    ops = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+    return "must be " + " and ".join(f"{ops[k]} {v:g}" for k, v in bounds.items())
 
 
 def _unit_of(cls: type, name: str) -> str:
@@ -230,23 +276,34 @@ class Valve(_Component):
         Natural frequency for ``order=2`` [rad/s]; > 0.
     zeta : float
         Damping ratio for ``order=2`` [-]; > 0.
+    stages : tuple of str or None
+        Spool stages in series [-]: None (one stage, from ``order``), ``("lag",)``,
+        ``("second-order",)`` or ``("lag", "second-order")`` — a first-order pilot lag
+        (``tau``) driving a second-order main spool (``wn``, ``zeta``), as two-stage
+        servovalves and Hopsan's 4/3 servovalve have.
     """
 
     _name: ClassVar[str] = "valve"
 
-    ka: float = _f(4e-3, "A/V", "amplifier gain (eq 4)")
-    ks: float = _f(6.35e-3, "m/A", "spool gain (eq 3)")
-    tau: float = _f(5e-3, "s", "first-order time constant (eq 3, 5)")
-    stroke: float = _f(2.54e-4, "m", "spool travel limit +/- (commanded position is clipped)")
+    ka: float = _f(4e-3, "A/V", "amplifier gain (eq 4)", gt=0.0)
+    ks: float = _f(6.35e-3, "m/A", "spool gain (eq 3)", gt=0.0)
+    tau: float = _f(5e-3, "s", "first-order time constant (eq 3, 5)", gt=0.0)
+    stroke: float = _f(2.54e-4, "m", "spool travel limit +/- (commanded position is clipped)",
+                       gt=0.0)
     order: int = _f(1, "-", "spool dynamics order: 1 (eq 5) or 2 (eq 2 form)")
-    wn: float = _f(2 * math.pi * 100, "rad/s", "natural frequency of the spool, order 2")
-    zeta: float = _f(0.7, "-", "damping ratio of the spool, order 2")
+    wn: float = _f(2 * math.pi * 100, "rad/s", "natural frequency of the second-order spool",
+                   gt=0.0)
+    zeta: float = _f(0.7, "-", "damping ratio of the second-order spool", gt=0.0)
+    stages: tuple[str, ...] | None = _f(
+        None, "-", "spool stages in series: None (from order), ('lag',), ('second-order',) "
+        "or ('lag', 'second-order')")
+
+    #: The spool-stage chains a valve may have (docs/models.md, "Valve").
+    STAGE_CHAINS: ClassVar[tuple[tuple[str, ...], ...]] = (
+        ("lag",), ("second-order",), ("lag", "second-order"))
 
     def __post_init__(self) -> None:
-        self._check("ka", gt=0.0)
-        self._check("ks", gt=0.0)
-        self._check("tau", gt=0.0)
-        self._check("stroke", gt=0.0)
+        self._check_declared()
         order = self.order
         if (
             isinstance(order, bool)
@@ -256,8 +313,25 @@ class Valve(_Component):
         ):
             raise ParameterError("valve.order", order, "must be 1 or 2", "-")
         self._set("order", int(order))
-        self._check("wn", gt=0.0)
-        self._check("zeta", gt=0.0)
+        if self.stages is not None:
+            st = self.stages
+            chain = tuple(st) if isinstance(st, list | tuple) else None
+            if chain not in self.STAGE_CHAINS:
+                raise ParameterError(
+                    "valve.stages", st, "must be None or one of " + ", ".join(
+                        repr(c) for c in self.STAGE_CHAINS), "-")
+            if self.order == 2 and "second-order" not in chain:
+                raise ParameterError("valve.order", 2, "contradicts valve.stages = "
+                                     f"{chain!r} (which has no second-order stage)", "-")
+            self._set("stages", chain)
+
+    @property
+    def chain(self) -> tuple[str, ...]:
+        """The spool stages in effect [-]: ``stages``, or ``("lag",)`` for order 1 and
+        ``("second-order",)`` for order 2."""
+        if self.stages is not None:
+            return self.stages
+        return ("lag",) if self.order == 1 else ("second-order",)
 
     @property
     def gain(self) -> float:
@@ -323,18 +397,18 @@ class Ports(_Component):
 
     _name: ClassVar[str] = "ports"
 
-    w: float = _f(11.35e-3, "m", "area gradient (pi*D for a full annular port)")
-    underlap: float = _f(4.5e-6, "m", "symmetric lap: >0 underlap, 0 zero lap, <0 overlap")
+    w: float = _f(11.35e-3, "m", "area gradient (pi*D for a full annular port)", gt=0.0)
+    underlap: float = _f(4.5e-6, "m", "symmetric lap: >0 underlap, 0 zero lap, <0 overlap",
+                         real=True)
     laps: tuple[float, float, float, float] | None = _f(
         None, "m", "optional per-edge laps (P->A, B->T, A->T, P->B), override underlap"
     )
     radial_clearance: float = _f(
-        0.0, "m", "spool/sleeve clearance; leakage floor so no port is ever shut"
+        0.0, "m", "spool/sleeve clearance; leakage floor so no port is ever shut", ge=0.0
     )
 
     def __post_init__(self) -> None:
-        self._check("w", gt=0.0)
-        self._check("underlap")
+        self._check_declared()
         if self.laps is not None:
             laps = self.laps
             if isinstance(laps, str | bytes | Mapping) or not hasattr(laps, "__len__"):
@@ -346,7 +420,6 @@ class Ports(_Component):
                 )
             clean = tuple(_real(f"ports.laps[{i}]", v, "m") for i, v in enumerate(laps))
             self._set("laps", clean)
-        self._check("radial_clearance", ge=0.0)
 
     @property
     def edge_laps(self) -> tuple[float, float, float, float]:
@@ -383,30 +456,59 @@ class Fluid(_Component):
         Cavitation pressure, gauge [Pa]; pressures stay above it, smoothly. Must be above
         absolute vacuum (-101325 Pa gauge), below atmospheric (< 0 gauge) and below the tank
         pressure (checked in Drive).
-    p_transition : float
-        Laminar–turbulent transition pressure of the orifice blend [Pa]; > 0.
+    p_transition : float or None
+        Laminar–turbulent transition pressure of the orifice blend [Pa]; > 0. None: each
+        opening's own transition, from ``nu`` and ``re_critical`` (see
+        :attr:`Drive.orifice_reynolds_k`).
+    re_critical : float
+        Critical Reynolds number of the orifice transition [-] (used when ``p_transition``
+        is None); Merritt (*Hydraulic Control Systems*, ch. 2) puts the laminar regime of
+        sharp-edged orifices below Reynolds numbers of about 10; in (0, 1e4].
+    nuclei_fraction : float
+        Undissolved gas always present in oil (the cavitation nuclei) [-], volume fraction
+        at atmospheric pressure, added to ``air_fraction`` in the bulk modulus
+        (physics/fluid.py); 0 makes the bulk modulus the constant ``bulk`` above p_cav;
+        in [0, 0.01).
     """
 
     _name: ClassVar[str] = "fluid"
 
-    rho: float = _f(870.0, "kg/m^3", "density")
-    nu: float = _f(32e-6, "m^2/s", "kinematic viscosity")
-    cd: float = _f(0.61, "-", "discharge coefficient")
-    bulk: float = _f(1.0e9, "Pa", "bulk modulus of the oil (effective, with hoses)")
-    air_fraction: float = _f(0.0, "-", "entrained air volume fraction at atmospheric pressure")
-    p_cav: float = _f(-0.95e5, "Pa", "cavitation pressure (gauge); pressures stay above it")
-    p_transition: float = _f(1e4, "Pa", "laminar-turbulent transition pressure of the orifice")
+    rho: float = _f(870.0, "kg/m^3", "density", gt=0.0)
+    nu: float = _f(32e-6, "m^2/s", "kinematic viscosity", gt=0.0)
+    cd: float = _f(0.61, "-", "discharge coefficient", gt=0.0, le=1.0)
+    bulk: float = _f(1.0e9, "Pa", "bulk modulus of the oil (effective, with hoses)", ge=1e7,
+                     le=1e11, why="a liquid: 1e7 Pa is a foam, and no liquid exceeds 1e11 Pa "
+                     "(mercury 2.8e10)")
+    air_fraction: float = _f(0.0, "-", "entrained air volume fraction at atmospheric pressure",
+                             ge=0.0, lt=1.0)
+    # below atmospheric: the gas model (physics/fluid.py) takes −p_cav as the gas pressure at
+    # 0 bar gauge, so it must be > 0
+    p_cav: float = _f(-0.95e5, "Pa", "cavitation pressure (gauge); pressures stay above it",
+                      gt=P_VACUUM, lt=0.0)
+    p_transition: float | None = _f(
+        1e4, "Pa", "laminar-turbulent transition pressure of the orifice blend; None: from nu "
+        "and re_critical at each opening", gt=0.0, nullable=True)
+    re_critical: float = _f(10.0, "-", "critical Reynolds number of the orifice's laminar-"
+                            "turbulent transition (used when p_transition is None)", gt=0.0,
+                            le=1e4, why="orifice transitions lie at Reynolds numbers of order "
+                            "10 to 1000")
+    nuclei_fraction: float = _f(1e-5, "-", "undissolved gas (cavitation nuclei) always present, "
+                                "volume fraction at atmospheric pressure; 0: constant bulk "
+                                "modulus", ge=0.0, lt=0.01, why="nuclei are a trace; entrained "
+                                "air is air_fraction")
 
     def __post_init__(self) -> None:
-        self._check("rho", gt=0.0)
-        self._check("nu", gt=0.0)
-        self._check("cd", gt=0.0, le=1.0)
-        self._check("bulk", gt=0.0)
-        self._check("air_fraction", ge=0.0, lt=1.0)
-        # below atmospheric: the gas model (physics/fluid.py) takes −p_cav as the gas
-        # pressure at 0 bar gauge, so it must be > 0
-        self._check("p_cav", gt=P_VACUUM, lt=0.0)
-        self._check("p_transition", gt=0.0)
+        self._check_declared()
+
+    @property
+    def p_transition_fixed(self) -> float:
+        """The fixed transition pressure [Pa]: ``p_transition``, or 0 when it is None."""
+        return 0.0 if self.p_transition is None else self.p_transition
+
+    @property
+    def gas_fraction(self) -> float:
+        """Gas volume fraction at atmospheric pressure [-]: air_fraction + nuclei_fraction."""
+        return self.air_fraction + self.nuclei_fraction
 
 
 @dataclass(frozen=True, slots=True)
@@ -435,29 +537,40 @@ class Cylinder(_Component):
 
     _name: ClassVar[str] = "cylinder"
 
-    a1: float = _f(11.43e-4, "m^2", "piston-side area")
-    a2: float = _f(5.80e-4, "m^2", "rod-side (annulus) area")
-    stroke: float = _f(0.25, "m", "piston travel; x = 0 at the cap end")
-    v01: float = _f(5e-5, "m^3", "piston-side dead volume (hoses, ports)")
-    v02: float = _f(5e-5, "m^3", "rod-side dead volume (hoses, ports)")
-    leakage: float = _f(0.0, "m^3/(s*Pa)", "cross-piston laminar leakage coefficient")
-    endstop_stiffness: float = _f(1e8, "N/m", "penalty stiffness of the end stops")
-    endstop_damping: float = _f(6e4, "N*s/m", "end-stop damping (acts only in contact)")
+    a1: float = _f(11.43e-4, "m^2", "piston-side area", gt=0.0, le=10.0,
+                   why="10 m^2 is a 3.6 m bore")
+    a2: float = _f(5.80e-4, "m^2", "rod-side (annulus) area", gt=0.0, le="a1",
+                   why_field="single-rod cylinder: the annulus A2 = A1 - A_rod; gamma = A1/A2 "
+                   ">= 1, 1 the symmetric limit")
+    stroke: float = _f(0.25, "m", "piston travel; x = 0 at the cap end", gt=0.0)
+    v01: float = _f(5e-5, "m^3", "piston-side dead volume (hoses, ports)", ge=0.0)
+    v02: float = _f(5e-5, "m^3", "rod-side dead volume (hoses, ports)", ge=0.0)
+    leakage: float = _f(0.0, "m^3/(s*Pa)", "cross-piston laminar leakage coefficient", ge=0.0)
+    endstop_stiffness: float = _f(1e8, "N/m", "penalty stiffness of the end stops", gt=0.0,
+                                  why="0 lets the piston leave the stroke")
+    endstop_damping: float = _f(6e4, "N*s/m", "end-stop damping (acts only in contact)",
+                                ge=0.0)
+
+    #: Largest area ratio: the range in which the X closed form is verified (docs/xfactor.md).
+    GAMMA_MAX: ClassVar[float] = 50.0
 
     def __post_init__(self) -> None:
-        self._check("a1", gt=0.0)
-        self._check("a2", gt=0.0)
-        self._check("stroke", gt=0.0)
-        self._check("v01", ge=0.0)
-        self._check("v02", ge=0.0)
-        self._check("leakage", ge=0.0)
-        self._check("endstop_stiffness", ge=0.0)
-        self._check("endstop_damping", ge=0.0)
+        self._check_declared()
+        if self.a1 / self.a2 > self.GAMMA_MAX:
+            raise ParameterError(
+                "cylinder.a2", self.a2, f"must be >= cylinder.a1/{self.GAMMA_MAX:g} = "
+                f"{self.a1 / self.GAMMA_MAX:g} m^2 (gamma = A1/A2 <= {self.GAMMA_MAX:g}, the "
+                "range in which the X factor is verified)", "m^2")
 
     @property
     def gamma(self) -> float:
         """Area ratio γ = a1/a2 [-]."""
         return self.a1 / self.a2
+
+    @property
+    def ae(self) -> float:
+        """Effective area AE = (a1 + a2)/2 [m^2] (paper eq 16)."""
+        return 0.5 * (self.a1 + self.a2)
 
     def volumes(self, x):
         """Chamber volumes at piston position `x`.
@@ -501,24 +614,27 @@ class Load(_Component):
 
     _name: ClassVar[str] = "load"
 
-    mass: float = _f(20.0, "kg", "moving mass (piston, rod, load)")
-    viscous: float = _f(1000.0, "N*s/m", "viscous friction")
-    coulomb: float = _f(150.0, "N", "Coulomb friction")
-    static: float | None = _f(None, "N", "breakaway (Stribeck) force; None = coulomb")
-    v_stribeck: float = _f(5e-3, "m/s", "Stribeck velocity")
-    v_smooth: float = _f(1e-3, "m/s", "tanh regularisation velocity of the friction sign")
+    mass: float = _f(20.0, "kg", "moving mass (piston, rod, load)", gt=0.0)
+    viscous: float = _f(1000.0, "N*s/m", "viscous friction", ge=0.0)
+    coulomb: float = _f(150.0, "N", "Coulomb friction", ge=0.0)
+    static: float | None = _f(None, "N", "breakaway (Stribeck) force; None = coulomb",
+                              ge="coulomb")
+    v_stribeck: float = _f(5e-3, "m/s", "Stribeck velocity", gt=0.0)
+    v_smooth: float = _f(1e-3, "m/s", "tanh regularisation velocity of the friction sign",
+                         gt=0.0)
     force: Any = _f(0.0, "N", "external force opposing extension: a float or a signal")
 
     def __post_init__(self) -> None:
-        self._check("mass", gt=0.0)
-        self._check("viscous", ge=0.0)
-        self._check("coulomb", ge=0.0)
-        if self.static is not None:
-            self._check("static", f"must be >= load.coulomb = {self.coulomb:g} N",
-                        ge=self.coulomb)
-        self._check("v_stribeck", gt=0.0)
-        self._check("v_smooth", gt=0.0)
-        if not _is_signal(self.force):
+        self._check_declared()
+        if _is_signal(self.force):
+            from hydrodrive.commands.control import Controller
+
+            if isinstance(self.force, Controller):
+                raise ParameterError(
+                    "load.force", self.force, "must be a float or a signal of time; a "
+                    "Controller is a valve command (simulate(drive, controller, ...)), not a "
+                    "force", "N")
+        else:
             if isinstance(self.force, str | bytes):
                 raise ParameterError(
                     "load.force", self.force,
@@ -531,6 +647,11 @@ class Load(_Component):
     def static_force(self) -> float:
         """Breakaway force in effect [N]: `static`, or `coulomb` when `static` is None."""
         return self.coulomb if self.static is None else self.static
+
+    @property
+    def force_constant(self) -> float:
+        """The constant part of the external force [N]: `force`, or 0 when it is a signal."""
+        return 0.0 if _is_signal(self.force) else float(self.force)
 
     @property
     def force_is_signal(self) -> bool:
@@ -552,12 +673,12 @@ class Supply(_Component):
 
     _name: ClassVar[str] = "supply"
 
-    ps: float = _f(70e5, "Pa", "supply pressure")
-    pt: float = _f(0.0, "Pa", "tank pressure")
+    ps: float = _f(70e5, "Pa", "supply pressure", gt="pt", le=1e9,
+                   why="10 kbar, beyond ultra-high-pressure hydraulics")
+    pt: float = _f(0.0, "Pa", "tank pressure", real=True)
 
     def __post_init__(self) -> None:
-        self._check("pt")
-        self._check("ps", f"must be > supply.pt = {self.pt:g} Pa", gt=self.pt)
+        self._check_declared()
 
 
 _COMPONENTS: dict[str, type] = {
@@ -613,11 +734,46 @@ class Drive:
                 "supply.pt", self.supply.pt,
                 f"must be > fluid.p_cav = {self.fluid.p_cav:g} Pa", "Pa",
             )
+        cyl, ps = self.cylinder, self.supply.ps
+        # The full supply force on the stop (Ps·A2 retracting onto the cap end, Ps·A1
+        # extending) presses the piston k-statically ps·A/k past it; the chamber it squeezes
+        # loses A1·ps·A2/k (either end), which its dead volume must hold, or it empties.
+        squeeze = ps * cyl.a1 * cyl.a2 / cyl.endstop_stiffness
+        for name in ("v01", "v02"):
+            if not getattr(cyl, name) > squeeze:
+                raise ParameterError(
+                    f"cylinder.{name}", getattr(cyl, name),
+                    f"must be > supply.ps*a1*a2/endstop_stiffness = {squeeze:.3g} m^3 (the "
+                    "volume the end stop's static penetration under the full supply force "
+                    "takes from the chamber; raise the stiffness or the dead volume)", "m^3")
+        fmax = FORCE_MAX * ps * max(cyl.a1, cyl.a2)
+        if not self.load.force_is_signal and not abs(self.load.force) <= fmax:
+            raise ParameterError(
+                "load.force", self.load.force,
+                f"must be within +/-{FORCE_MAX:g}*supply.ps*cylinder.a1 = +/-{fmax:.4g} N "
+                f"({FORCE_MAX:g} times the supply's stall force; a larger load only drives "
+                "the piston into a stop)", "N")
 
     @property
     def gamma(self) -> float:
         """Area ratio γ = cylinder.a1 / cylinder.a2 [-]."""
         return self.cylinder.a1 / self.cylinder.a2
+
+    @property
+    def orifice_reynolds_k(self) -> float:
+        """k [Pa·m^4] of the Reynolds-number transition p_tr(A) = k/A^2 of a port of area A
+        (0 when ``fluid.p_transition`` is given).
+
+        The orifice law turns laminar below the critical Reynolds number Re_c (Merritt,
+        *Hydraulic Control Systems*, ch. 2): Re = u·D_h/ν with the jet velocity
+        u = Cd·√(2Δp/ρ) and the hydraulic diameter D_h = 2·A/w of a slot of width w (the
+        area gradient) and opening A/w. Re = Re_c at Δp = p_tr = (ρ/2)·(Re_c·ν·w/(2·Cd·A))²,
+        which the blend of physics/orifice.py uses as its transition pressure.
+        """
+        fl = self.fluid
+        if fl.p_transition is not None:
+            return 0.0
+        return 0.5 * fl.rho * (fl.re_critical * fl.nu * self.ports.w / (2.0 * fl.cd)) ** 2
 
     def replace(self, **changes: Any) -> Drive:
         """Return a validated copy with components or single fields changed.
@@ -726,3 +882,60 @@ UNITS: dict[str, str]
 #: ``"component.field"`` → one-line description of the field.
 DESCRIPTIONS: dict[str, str]
 UNITS, DESCRIPTIONS = _build_tables()
+
+
+def field_specs() -> list[dict[str, Any]]:
+    """Every Drive field: name, unit, default, bounds and description, from the metadata.
+
+    The one source of the bounds (the scenario schema and the docs derive theirs from it).
+    A bound is a number or ``"component.field"`` (the bound is that field's value).
+
+    Returns
+    -------
+    list of dict
+        ``{"name": "cylinder.a1", "unit": "m^2", "default": 0.001143, "bounds": {"gt":
+        0.0}, "why": "", "doc": "piston-side area"}`` in the order of :data:`UNITS`.
+
+    Examples
+    --------
+    >>> spec = {s["name"]: s for s in field_specs()}
+    >>> spec["fluid.cd"]["bounds"]
+    {'gt': 0.0, 'le': 1.0}
+    >>> spec["supply.ps"]["bounds"]
+    {'gt': 'supply.pt', 'le': 1000000000.0}
+    """
+    out = []
+    for comp, cls in _COMPONENTS.items():
+        for f in dataclasses.fields(cls):
+            md = f.metadata
+            bounds = {k: (f"{comp}.{md[k]}" if isinstance(md[k], str) else md[k])
+                      for k in _BOUND_KEYS if k in md}
+            out.append({"name": f"{comp}.{f.name}", "unit": md["unit"], "default": f.default,
+                        "bounds": bounds, "why": md.get("why", ""), "doc": md["doc"]})
+    return out
+
+
+def _fmt(value: Any) -> str:
+    if value is None:
+        return "None"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def markdown_table() -> str:
+    """The parameter table of docs/architecture.md, generated from :func:`field_specs`.
+
+    Columns: field, unit, default, allowed (bounds and the reason), meaning. The test suite
+    checks that the docs hold exactly this text.
+    """
+    ops = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+    rows = ["| field | unit | default | allowed | meaning |", "|---|---|---|---|---|"]
+    for sp in field_specs():
+        allowed = ", ".join(f"{ops[k]} {_fmt(v)}" for k, v in sp["bounds"].items())
+        if sp["why"]:
+            allowed += f" ({sp['why']})"
+        doc = sp["doc"].replace("|", "/")
+        rows.append(f"| {sp['name']} | {sp['unit']} | {_fmt(sp['default'])} | {allowed} | "
+                    f"{doc} |")
+    return "\n".join(rows) + "\n"

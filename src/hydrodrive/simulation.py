@@ -5,13 +5,12 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
 from hydrodrive import commands, validity
 from hydrodrive.errors import ModelValidityWarning, ParameterError, SimulationError
-from hydrodrive.models import layout as L
 from hydrodrive.models.system import System, build
 from hydrodrive.params import Drive
 from hydrodrive.result import Result, SolverStats
@@ -43,6 +42,7 @@ def simulate(
     atol: float | None = None,
     output_dt: float | None = None,
     x0: float | None = None,
+    initial: Mapping[str, float] | None = None,
     solver: str = "auto",
     scipy_method: str = "LSODA",
     max_steps: int = 2_000_000,
@@ -76,6 +76,11 @@ def simulate(
     x0 : float or None
         Initial piston position [m]; None = mid-stroke. The run starts at rest with the
         spool at null and the chamber pressures of eqs 21-22 that balance the external force.
+    initial : mapping or None
+        Initial state, SI, any of ``x``, ``v``, ``xs``, ``vs``, ``p1``, ``p2`` (or ``ple``,
+        generalised model), ``ie``; the rest takes the defaults above
+        (:meth:`hydrodrive.models.system.System.initial_state`), e.g.
+        ``initial={"p1": 35e5, "p2": 35e5}``.
     solver : {"auto", "rk45", "rosenbrock", "scipy"}
         Compiled Dormand-Prince 5(4) with stiffness switching ("auto"), plain DOPRI5,
         the compiled L-stable Rosenbrock 2(3), or scipy's ``solve_ivp`` (cross-check).
@@ -120,7 +125,7 @@ def simulate(
     if max_wall_time is not None:
         max_wall_time = _positive("max_wall_time", max_wall_time, "s")
     system = build(drive, command, model=model, x_factor=x_factor, x_rate=x_rate)
-    y0 = system.initial_state(x0)
+    y0 = system.initial_state(x0, initial)
     atol_v = atol_frac * system.scales
     t_grid = None
     if output_dt is not None:
@@ -137,16 +142,14 @@ def simulate(
         max_wall_time, progress, wall0,
     )
     wall = time.perf_counter() - wall0
-    from hydrodrive.models.rhs import outputs_many
-
-    out = outputs_many(ts, trefs, ys, *_out_args(system))
+    out = system.outputs_many(ts, trefs, ys)
     stats = SolverStats(
         solver=solver if solver != "scipy" else f"scipy-{scipy_method}",
         n_steps=int(counts[0]), n_rhs=int(counts[1]), n_rejected=int(counts[2]),
         n_jac=int(counts[3]), wall_time=wall, rtol=rtol, atol=atol_frac, success=True,
         message=message, n_restarts=int(counts[4]),
     )
-    cols = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(L.OUTPUTS)}
+    cols = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(system.outputs)}
     if model == "fundamental":
         cols["X"] = np.full(ts.shape, np.nan)
     notes, contacts = validity.check(model, ts, cols, drive)
@@ -156,6 +159,7 @@ def simulate(
     control = command.mode if isinstance(command, commands.Controller) else "open loop"
     return Result(t=ts, **cols, stats=stats, model=model, drive=drive, ref=ref, error=error,
                   meta={"x_factor": x_factor, "x_rate": x_rate, "t_end": t_end,
+                        "initial": {k: float(v) for k, v in (initial or {}).items()},
                         "output_dt": output_dt, "solver": solver, "control": control,
                         "stiff_switches": int(counts[5]), "warnings": notes,
                         "contacts": [c.to_dict() for c in contacts[:validity.MAX_CONTACTS]],
@@ -166,7 +170,6 @@ def _warm(system: System, y0: np.ndarray) -> None:
     """Load (or compile) the compiled kernels outside the timed region: the first call in a
     process reads numba's on-disk cache, which would otherwise count as solver time."""
     from hydrodrive import integrate as I
-    from hydrodrive.models.rhs import outputs_many
 
     stats = np.zeros(I.N_STATS, dtype=np.int64)
     y = y0.copy()
@@ -176,11 +179,7 @@ def _warm(system: System, y0: np.ndarray) -> None:
     y = y0.copy()
     I.integrate_segments(y, np.array([[0.0, 1e-300, 0.0, 1.0]]), I.METHOD_AUTO, *system.args,
                          1e-6, system.scales * 1e-6, system.weights, np.empty(0), True, 1, stats)
-    outputs_many(np.zeros(1), np.zeros(1), y0[None, :].copy(), *_out_args(system))
-
-
-def _out_args(system: System) -> tuple:
-    return (system.P, system.IP, system.terms, system.table, system.ctrl)
+    system.outputs_many(np.zeros(1), np.zeros(1), y0[None, :].copy())
 
 
 def _segments(
@@ -323,7 +322,7 @@ def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v,
             continue
 
         def f(t, yy, _tref=tref):
-            dy = np.empty(L.N_STATES)
+            dy = np.empty(y0.size)
             rhs(t, _tref, yy, *args, dy)
             return dy
 
@@ -341,7 +340,7 @@ def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v,
         else:
             t_eval = t_grid[(t_grid > a) & (t_grid <= b)]
             ts_l.append(t_eval)
-            ys_l.append(sol.sol(t_eval).T.reshape(-1, L.N_STATES))
+            ys_l.append(sol.sol(t_eval).T.reshape(-1, y0.size))
         tr_l.append(np.full(ts_l[-1].shape, tref))
         y = sol.y[:, -1].copy()
         if nsteps > max_steps:

@@ -152,27 +152,20 @@ def test_scipy_agrees_with_the_compiled_solvers(method, model):
               f"m/s, max|ΔP1| = {np.max(np.abs(sp.p1 - ref.p1)):.2f} Pa")
 
 
-# ------------------------------------------------- the run in one compiled call vs the loop
+# ------------------------------------------- a progress callback or wall-time limit changes nothing
 @pytest.mark.parametrize("output_dt", [None, 1e-3])
-def test_compiled_segment_loop_equals_the_python_loop(output_dt):
-    # Without a progress callback or wall-time limit, simulate() runs every restart segment
-    # in one compiled call (integrate.integrate_segments); with one, it loops in Python over
-    # chunks. With chunks as long as the segments (max_wall_time only, which does not chunk
-    # below a segment here: the square wave's 4 segments are each 0.5 s > t_end/50), the two
-    # must be bit-identical.
+def test_progress_and_wall_time_do_not_change_a_step(output_dt):
+    # simulate() pauses the compiled loop between steps for a progress callback or the
+    # wall-time limit and resumes it with the same step (integrate.loop): bit-identical.
     drive = hd.presets.moog76_102()
     cmd = hd.commands.square(5.0, 1.0)
     fast = hd.simulate(drive, cmd, 2.0, output_dt=output_dt)
-    from hydrodrive import simulation as S
-
-    chunks = S._CHUNKS
-    try:
-        S._CHUNKS = 1  # one chunk per segment: the Python loop over the same segments
-        slow = hd.simulate(drive, cmd, 2.0, output_dt=output_dt, max_wall_time=60.0)
-    finally:
-        S._CHUNKS = chunks
+    calls = []
+    slow = hd.simulate(drive, cmd, 2.0, output_dt=output_dt, max_wall_time=60.0,
+                       progress=lambda t, te: calls.append(t))
+    assert len(calls) >= 40
     for name in ("t", "x", "v", "p1", "p2", "ple", "X"):
-        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
+        assert np.array_equal(getattr(fast, name), getattr(slow, name), equal_nan=True), name
     assert (fast.stats.n_steps, fast.stats.n_rhs, fast.stats.n_restarts) == (
         slow.stats.n_steps, slow.stats.n_rhs, slow.stats.n_restarts)
 

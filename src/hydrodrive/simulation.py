@@ -99,7 +99,7 @@ def simulate(
     >>> import hydrodrive as hd
     >>> res = hd.simulate(hd.presets.moog76_102(), hd.commands.step(5.0), 0.5)
     >>> round(res.v[-1] * 1e3)   # mm/s, extending
-    93
+    94
     """
     t_end = _positive("t_end", t_end, "s")
     rtol = _positive("rtol", rtol)
@@ -130,7 +130,7 @@ def simulate(
             t_grid = np.append(t_grid, t_end)
     runner = _run_scipy if solver == "scipy" else _run_compiled
     _warm(system, y0)
-    segments = _segments(system, t_end, progress is not None or max_wall_time is not None)
+    segments = _segments(system, t_end)
     wall0 = time.perf_counter()
     ts, trefs, ys, counts, message, wall0 = runner(
         system, y0, segments, t_end, solver, scipy_method, rtol, atol_v, t_grid, max_steps,
@@ -190,58 +190,51 @@ def _validity(model: str, ts: np.ndarray, cols: dict, drive: Drive) -> list[str]
 
 def _warm(system: System, y0: np.ndarray) -> None:
     """Load (or compile) the compiled kernels outside the timed region: the first call in a
-    process reads numba's on-disk cache, which would otherwise count as solver time."""
+    process reads numba's on-disk cache, which would otherwise count as solver time. Nothing
+    is integrated here, so no drive, however extreme, can hang in it."""
     from hydrodrive import integrate as I
-    from hydrodrive.models.rhs import outputs_many
+    from hydrodrive.models.rhs import outputs_many, rhs_packed
 
-    stats = np.zeros(I.N_STATS, dtype=np.int64)
-    y = y0.copy()
-    I.integrate_segment(y, 0.0, 0.0, 0.0, 1.0, I.METHOD_AUTO, *system.args, 1e-6,
-                        system.scales * 1e-6, system.weights, np.empty(0), True, 1, stats)
-    stats[:] = 0
-    y = y0.copy()
-    I.integrate_segments(y, np.array([[0.0, 1e-300, 0.0, 1.0]]), I.METHOD_AUTO, *system.args,
-                         1e-6, system.scales * 1e-6, system.weights, np.empty(0), True, 1, stats)
+    kern = I.bind(rhs_packed)
+    if not kern.signatures:
+        kern.compile(_kernel_signature(system))
     outputs_many(np.zeros(1), np.zeros(1), y0[None, :].copy(), *_out_args(system))
+
+
+def _kernel_signature(system: System) -> tuple:
+    """Argument types of the bound loop (integrate.loop.advance) for this system."""
+    import numba
+
+    from hydrodrive import integrate as I
+
+    st, cnt = I.new_state()
+    vec, mat = np.empty(1), np.empty((1, 1))
+    return tuple(numba.typeof(a) for a in (
+        system.args, vec, vec, mat, vec, vec, vec, mat, True, 0, 1.0, vec, vec, 1, 1.0, 1,
+        st, cnt))
 
 
 def _out_args(system: System) -> tuple:
     return (system.P, system.IP, system.terms, system.table, system.ctrl)
 
 
-def _segments(
-    system: System, t_end: float, chunked: bool
-) -> list[tuple[float, float, float, bool]]:
-    """(t_a, t_b, t_ref, restart) chunks: restart segments between breakpoints, each split
-    (when ``chunked``) into pieces of at most t_end/_CHUNKS for progress and wall-time
-    checks; a chunk boundary keeps the step size, only a breakpoint restarts."""
+def _segments(system: System, t_end: float) -> np.ndarray:
+    """Restart segments (t_a, t_b, t_ref) [s], shape (m, 3), between the breakpoints of the
+    command and the load; t_ref, the midpoint, selects the forcing's piece (docs/models.md)."""
     bps = np.concatenate([[0.0], system.breakpoints(t_end), [t_end]])
-    chunk = t_end / _CHUNKS if chunked else math.inf
-    out = []
-    for a, b in zip(bps[:-1], bps[1:], strict=True):
-        tref = 0.5 * (a + b)
-        k = max(1, int(math.ceil((b - a) / chunk - 1e-9)))
-        if k == 1:
-            out.append((float(a), float(b), float(tref), True))
-            continue
-        edges = np.linspace(a, b, k + 1)
-        for i in range(k):
-            out.append((float(edges[i]), float(edges[i + 1]), float(tref), i == 0))
-    return out
+    return np.column_stack([bps[:-1], bps[1:], 0.5 * (bps[:-1] + bps[1:])])
 
 
-def _segment_failure(I, stats, t_last: float, a: float, b: float, max_steps: int,
-                     t_end: float) -> SimulationError:
-    """The error for a segment [a, b] [s] that stopped with ``stats[ST_STATUS]`` set or a
-    non-finite state; ``t_last`` [s] is its last stored time (or a)."""
-    status = int(stats[I.ST_STATUS])
+def _failure(I, status: int, t: float, max_steps: int, t_end: float) -> SimulationError:
+    """The error for a run that stopped with ``status`` at time t [s]."""
     if status == I.MAX_STEPS:
-        return _limit(f"step limit max_steps = {max_steps} reached (raise max_steps, or "
-                      "loosen rtol)", t_last, t_end)
+        return _limit(f"step limit max_steps = {max_steps} reached (attempted steps, "
+                      "accepted and rejected; raise max_steps, or loosen rtol)", t, t_end)
     if status == I.STEP_TOO_SMALL:
         return _limit("step size underflow: the solver cannot meet the tolerance "
-                      "(try solver='rosenbrock')", a, t_end)
-    return _limit("state became non-finite", b, t_end)
+                      "(try solver='rosenbrock')", t, t_end)
+    return _limit("the state or its derivative became non-finite (overflow: check the "
+                  "parameters' magnitudes)", t, t_end)
 
 
 def _limit(msg: str, t: float, t_end: float) -> SimulationError:
@@ -249,8 +242,8 @@ def _limit(msg: str, t: float, t_end: float) -> SimulationError:
 
 
 def _checkpoint(progress, t: float, t_end: float, wall0: float, max_wall_time) -> float:
-    """Report progress and enforce the wall-time limit between chunks; returns the start
-    time shifted by the callback's own time (which is not solver time)."""
+    """Report progress and enforce the wall-time limit; returns the start time shifted by
+    the callback's own time (which is not solver time)."""
     if progress is not None:
         tp = time.perf_counter()
         progress(t, t_end)
@@ -262,64 +255,29 @@ def _checkpoint(progress, t: float, t_end: float, wall0: float, max_wall_time) -
 
 def _run_compiled(system, y0, segments, t_end, solver, _scipy_method, rtol, atol_v, t_grid,
                   max_steps, max_wall_time, progress, wall0):
+    """The compiled integrator (:mod:`hydrodrive.integrate`) over all segments. It returns
+    to Python every ``integrate.BUDGET`` attempted steps and, with a progress callback, at
+    every 1/_CHUNKS of t_end — between steps, resuming with the same step, so the numbers
+    are those of a run without callback — for the callback, the wall-time limit and Ctrl-C."""
     from hydrodrive import integrate as I
+    from hydrodrive.models.rhs import rhs_packed
 
-    method = I.METHODS[solver]
-    y = y0.copy()
-    stats = np.zeros(I.N_STATS, dtype=np.int64)
-    if progress is None and max_wall_time is None:
-        return _run_compiled_at_once(I, system, y, segments, t_end, method, rtol, atol_v,
-                                     t_grid, max_steps, stats, wall0)
-    ts_l, tr_l, ys_l = [np.zeros(1)], [np.zeros(1)], [y0[None, :].copy()]
-    store = t_grid is None
-    empty = np.empty(0)
-    h = -1.0
-    n_restart = -1
-    args = system.args
-    for a, b, tref, restart in segments:
-        if restart:
-            h = -1.0
-            n_restart += 1
-        t_out = empty if store else t_grid[(t_grid > a) & (t_grid <= b)]
-        left = max_steps - int(stats[I.ST_STEPS])
-        h, ts, ys, n = I.integrate_segment(
-            y, a, b, tref, h, method, *args, rtol, atol_v, system.weights, t_out, store,
-            left, stats,
-        )
-        ts_l.append(ts[:n])
-        tr_l.append(np.full(n, tref))
-        ys_l.append(ys[:n])
-        if int(stats[I.ST_STATUS]) != I.OK or not np.all(np.isfinite(y)):
-            raise _segment_failure(I, stats, float(ts[n - 1]) if n else a, a, b, max_steps,
-                                   t_end)
-        wall0 = _checkpoint(progress, b, t_end, wall0, max_wall_time)
-    counts = (stats[I.ST_STEPS], stats[I.ST_RHS], stats[I.ST_REJECT], stats[I.ST_JAC],
-              n_restart, stats[I.ST_STIFF])
-    return (np.concatenate(ts_l), np.concatenate(tr_l), np.concatenate(ys_l), counts,
-            "reached t_end", wall0)
+    clock = [wall0]
 
+    def on_pause(t):
+        clock[0] = _checkpoint(progress, t, t_end, clock[0], max_wall_time)
 
-def _run_compiled_at_once(I, system, y, segments, t_end, method, rtol, atol_v, t_grid,
-                          max_steps, stats, wall0):
-    """All segments in one compiled call (``integrate.integrate_segments``): no Python, and
-    no numba dispatch (~8 µs each), between segments; used when no progress callback or
-    wall-time limit needs control back between chunks. Same results and errors as the loop
-    in :func:`_run_compiled`."""
-    seg = np.array(segments, dtype=np.float64).reshape(-1, 4)
-    store = t_grid is None
-    grid = np.empty(0) if store else t_grid
-    ts, trefs, ys, n, failed = I.integrate_segments(
-        y, seg, method, *system.args, rtol, atol_v, system.weights, grid, store, max_steps,
-        stats,
-    )
-    if failed >= 0:
-        a, b = float(seg[failed, 0]), float(seg[failed, 1])
-        # the last stored time, if the failed segment stored any (they are all > a)
-        raise _segment_failure(I, stats, max(float(ts[n - 1]), a), a, b, max_steps, t_end)
-    n_restart = int(np.count_nonzero(seg[:, 3])) - 1
-    counts = (stats[I.ST_STEPS], stats[I.ST_RHS], stats[I.ST_REJECT], stats[I.ST_JAC],
-              n_restart, stats[I.ST_STIFF])
-    return ts[:n], trefs[:n], ys[:n], counts, "reached t_end", wall0
+    pauses = None if progress is None else np.arange(1, _CHUNKS) * (t_end / _CHUNKS)
+    run = I.integrate(rhs_packed, system.args, y0, segments, rtol=rtol, atol=atol_v,
+                      weights=system.weights, grid=t_grid, method=solver,
+                      max_steps=max_steps, pause_times=pauses, on_pause=on_pause)
+    if run.status != I.DONE:
+        raise _failure(I, run.status, run.t, max_steps, t_end)
+    clock[0] = _checkpoint(progress, t_end, t_end, clock[0], max_wall_time)
+    c = run.counters
+    counts = (c["steps"], c["rhs"], c["rejected"], c["jac"], segments.shape[0] - 1,
+              c["stiff"])
+    return run.ts, run.trefs, run.ys, counts, "reached t_end", clock[0]
 
 
 def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v, t_grid,
@@ -335,8 +293,8 @@ def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v,
     ts_l, tr_l, ys_l = [np.zeros(1)], [np.zeros(1)], [y0[None, :].copy()]
     nfev = njev = nsteps = 0
     n_restart = -1
-    for a, b, tref, restart in segments:
-        n_restart += int(restart)
+    for a, b, tref in segments:
+        n_restart += 1
         if b - a <= 1e-14 * max(abs(a), 1.0):
             # a sliver before a breakpoint closer than the time resolution (a step at
             # t0 = 5e-324 s): nothing to integrate, the state carries over (solve_ivp hangs

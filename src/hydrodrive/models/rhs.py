@@ -252,3 +252,10 @@ def outputs_many(ts, trefs, ys, P, IP, terms, table, ctrl):
     for i in range(n):
         outputs(ts[i], trefs[i], ys[i], P, IP, terms, table, ctrl, res[i])
     return res
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def rhs_packed(t, t_ref, y, args, dy):
+    """:func:`rhs` in the integrator's contract ``rhs(t, t_ref, y, args, dydt)``
+    (:mod:`hydrodrive.integrate`), ``args`` = ``System.args``."""
+    rhs(t, t_ref, y, args[0], args[1], args[2], args[3], args[4], args[5], args[6], dy)

@@ -1,0 +1,84 @@
+"""Compile the integrator's loop for one RHS: ``bind(rhs)`` -> the compiled ``advance``.
+
+The functions that call the RHS (:func:`hydrodrive.integrate.loop.advance`, its per-segment
+loop, the Rosenbrock step, the starting-step estimate) call it by the global name ``RHS``.
+:func:`bind` copies them with ``RHS`` set to the given jitted function and compiles the
+copies, so the RHS is a direct call, exactly as if the loop had been written for it.
+
+Why not a jitted function argument: numba types a dispatcher argument by its identity, so
+its on-disk cache never serves the next process (a cold start of ~40 s every time), and a
+first-class function pointer (``numba.types.FunctionType``) is cached but blocks inlining:
+measured on the drive (2-s square wave, store every step, best of 20, loaded 2-core host,
+2026-12-16) 0.45 ms against 0.35-0.37 ms with a direct call.
+
+Each copy is cached under a name made of the RHS's module and name and a digest of its code
+and of its module's source, so editing the RHS's module compiles a fresh copy; numba itself
+checks only the time stamps of the loop's own files (the RHS's helpers in other modules are
+not seen: after editing them, ``find src -name '*.nb[ic]' -delete``; docs/models.md).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import types as pytypes
+
+from numba import njit
+
+from hydrodrive.integrate import control, loop, rosenbrock
+
+_BOUND: dict = {}
+
+
+def _digest(py) -> str:
+    """Digest of the RHS's own code and of its module's source (if it has a file)."""
+    code = py.__code__
+    parts = [code.co_code, repr(code.co_consts).encode(), repr(code.co_names).encode()]
+    try:
+        parts.append(inspect.getsource(inspect.getmodule(py)).encode())
+    except (OSError, TypeError):
+        pass
+    return hashlib.sha1(b"\0".join(parts)).hexdigest()[:12]
+
+
+def _copy(func, namespace: dict, name: str):
+    g = dict(func.__globals__)
+    g.update(namespace)
+    f = pytypes.FunctionType(func.__code__, g, func.__name__, func.__defaults__)
+    f.__qualname__ = f"{func.__name__}__{name}"
+    f.__module__ = func.__module__
+    f.__doc__ = func.__doc__
+    return f
+
+
+def bind(rhs):
+    """The compiled :func:`~hydrodrive.integrate.loop.advance` for ``rhs``.
+
+    Parameters
+    ----------
+    rhs : numba-jitted function
+        ``rhs(t, t_ref, y, args, dydt) -> None`` (a module-level function, so that the
+        compiled copy can be cached).
+
+    Returns
+    -------
+    numba dispatcher
+        ``advance(args, y, f0, seg, grid, ts, trefs, ys, store_steps, method, rtol, atol, wts,
+        max_steps, t_pause, budget, st_arr, cnt_arr)``, compiled lazily per argument types.
+    """
+    kern = _BOUND.get(rhs)
+    if kern is not None:
+        return kern
+    py = getattr(rhs, "py_func", None)
+    if py is None:
+        raise TypeError(f"rhs must be a numba-jitted function, got {type(rhs).__name__}")
+    name = f"{py.__module__}_{py.__qualname__}_{_digest(py)}".replace(".", "_")
+    name = "".join(c if c.isalnum() or c == "_" else "_" for c in name)
+    ns = {"RHS": rhs}
+    flags = dict(cache=True, error_model="numpy")
+    ns["initial_step"] = njit(**flags)(_copy(control.initial_step, ns, name))
+    ns["rosenbrock_step"] = njit(**flags)(_copy(rosenbrock.step, ns, name))
+    ns["_segment"] = njit(**flags)(_copy(loop._segment, ns, name))
+    kern = njit(**flags)(_copy(loop.advance, ns, name))
+    _BOUND[rhs] = kern
+    return kern

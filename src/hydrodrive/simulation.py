@@ -10,6 +10,14 @@ from collections.abc import Callable
 import numpy as np
 
 from hydrodrive.errors import ModelValidityWarning, ParameterError, SimulationError
+from hydrodrive.limits import (
+    ATOL_MAX,
+    ATOL_MIN,
+    BYTES_PER_SAMPLE,
+    MAX_OUTPUT_SAMPLES,
+    RTOL_MAX,
+    RTOL_MIN,
+)
 from hydrodrive.models import layout as L
 from hydrodrive.models.system import System, build
 from hydrodrive.params import Drive
@@ -32,6 +40,40 @@ def _positive(name: str, value, unit: str = "") -> float:
     return f
 
 
+def _bounded(name: str, value, lo: float, hi: float) -> float:
+    """A tolerance in [lo, hi] (limits.py says why these bounds)."""
+    f = _positive(name, value)
+    if not lo <= f <= hi:
+        raise ParameterError(name, value, f"must be in [{lo:g}, {hi:g}] (float64 cannot "
+                             "deliver less; looser gives unusable answers: docs/models.md, "
+                             "Numerical limits)")
+    return f
+
+
+def _times(name: str, value, t_end: float) -> np.ndarray:
+    """Explicit output times [s]: finite, strictly increasing, in [0, t_end]."""
+    try:
+        t = np.array(value, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise ParameterError(name, value, "must be a sequence of times", "s") from None
+    if t.size == 0 or not np.all(np.isfinite(t)):
+        raise ParameterError(name, value, "must be a non-empty sequence of finite times", "s")
+    if t[0] < 0.0 or t[-1] > t_end or np.any(np.diff(t) <= 0.0):
+        raise ParameterError(name, value, f"must increase strictly within [0, t_end = "
+                             f"{t_end:g} s]", "s")
+    return t
+
+
+def _check_output_size(name: str, value, samples: int, t_end: float) -> None:
+    """Refuse, before anything is allocated, an output larger than MAX_OUTPUT_SAMPLES."""
+    if samples > MAX_OUTPUT_SAMPLES:
+        gb = samples * BYTES_PER_SAMPLE / 1e9
+        raise ParameterError(name, value, f"asks for {samples:,} output samples over "
+                             f"t_end = {t_end:g} s (about {gb:.3g} GB); at most "
+                             f"{MAX_OUTPUT_SAMPLES:,} are allowed: use a longer output "
+                             "interval", "s")
+
+
 def simulate(
     drive: Drive,
     command,
@@ -49,6 +91,7 @@ def simulate(
     max_steps: int = 2_000_000,
     max_wall_time: float | None = None,
     progress: Callable[[float, float], None] | None = None,
+    t_eval=None,
 ) -> Result:
     """Simulate the drive under ``command`` from t = 0 to ``t_end``.
 
@@ -68,12 +111,14 @@ def simulate(
     x_rate : bool
         Add the compressibility flow of the moving X to eq 23 (SPEC §3; not in the paper).
     rtol : float
-        Relative tolerance [-] of the local error, in (0, 0.1].
+        Relative tolerance [-] of the local error, in [1e-13, 1e-3]
+        (:mod:`hydrodrive.limits`; docs/models.md, "Numerical limits").
     atol : float or None
         Absolute tolerance as a fraction of each state's scale (spool stroke, piston stroke,
-        stroke/0.1 s, supply pressure); None = ``rtol``.
+        stroke/0.1 s, supply pressure), in [1e-15, 1e-3]; None = ``rtol``.
     output_dt : float or None
-        Output interval [s]; None = every accepted step.
+        Output interval [s]; None = every accepted step. Samples between steps come from
+        the integrator's own interpolant (DOPRI5: order 4; docs/models.md).
     x0 : float or None
         Initial piston position [m]; None = mid-stroke. The run starts at rest with the
         spool at null and the chamber pressures of eqs 21-22 that balance the external force.
@@ -83,11 +128,17 @@ def simulate(
     scipy_method : str
         ``solve_ivp`` method when ``solver="scipy"``: LSODA, Radau, BDF, RK45, DOP853.
     max_steps : int
-        Limit on accepted steps; exceeding it raises :class:`SimulationError`.
+        Limit on attempted steps (accepted and rejected); reaching it raises
+        :class:`SimulationError`.
     max_wall_time : float or None
-        Limit on the wall time [s]; checked about 50 times per run.
+        Limit on the wall time [s] of the integration; checked between steps at least
+        every 20,000 attempted steps (about 10 ms), as is Ctrl-C.
     progress : callable or None
-        ``progress(t_done, t_end)`` called about 50 times per run.
+        ``progress(t_done, t_end)`` called about 50 times per run, between steps (the
+        steps are those of a run without it).
+    t_eval : sequence of float or None
+        Explicit output times [s], strictly increasing in [0, t_end] (instead of
+        ``output_dt``); the initial state is included only if t_eval[0] == 0.
 
     Returns
     -------
@@ -102,14 +153,19 @@ def simulate(
     94
     """
     t_end = _positive("t_end", t_end, "s")
-    rtol = _positive("rtol", rtol)
-    if rtol > 0.1:
-        raise ParameterError("rtol", rtol, "must be <= 0.1")
-    atol_frac = rtol if atol is None else _positive("atol", atol)
+    rtol = _bounded("rtol", rtol, RTOL_MIN, RTOL_MAX)
+    atol_frac = rtol if atol is None else _bounded("atol", atol, ATOL_MIN, ATOL_MAX)
     if output_dt is not None:
         output_dt = _positive("output_dt", output_dt, "s")
         if output_dt > t_end:
             raise ParameterError("output_dt", output_dt, f"must be <= t_end = {t_end} s", "s")
+        if output_dt < t_end * 1e-15:
+            raise ParameterError("output_dt", output_dt,
+                                 f"must be >= 1e-15 * t_end = {t_end * 1e-15:g} s", "s")
+        if t_eval is not None:
+            raise ParameterError("t_eval", "given", "give either output_dt or t_eval, not both")
+    if t_eval is not None:
+        t_eval = _times("t_eval", t_eval, t_end)
     if solver not in SOLVERS:
         raise ParameterError("solver", solver, f"must be one of {', '.join(SOLVERS)}")
     if solver == "scipy" and scipy_method not in SCIPY_METHODS:
@@ -125,9 +181,14 @@ def simulate(
     t_grid = None
     if output_dt is not None:
         n = int(math.floor(t_end / output_dt + 1e-9))
+        extra = 1 if n == 0 or n * output_dt < t_end * (1 - 1e-12) else 0
+        _check_output_size("output_dt", output_dt, n + 1 + extra, t_end)
         t_grid = np.arange(1, n + 1) * output_dt
         if t_grid.size == 0 or t_grid[-1] < t_end * (1 - 1e-12):
             t_grid = np.append(t_grid, t_end)
+    elif t_eval is not None:
+        _check_output_size("t_eval", f"{t_eval.size} times", t_eval.size + 1, t_end)
+        t_grid = t_eval[t_eval > 0.0]
     runner = _run_scipy if solver == "scipy" else _run_compiled
     _warm(system, y0)
     segments = _segments(system, t_end)
@@ -139,6 +200,8 @@ def simulate(
     wall = time.perf_counter() - wall0
     from hydrodrive.models.rhs import outputs_many
 
+    if t_eval is not None and t_eval[0] > 0.0:
+        ts, trefs, ys = ts[1:], trefs[1:], ys[1:]  # the initial state was not asked for
     out = outputs_many(ts, trefs, ys, *_out_args(system))
     stats = SolverStats(
         solver=solver if solver != "scipy" else f"scipy-{scipy_method}",
@@ -230,11 +293,14 @@ def _failure(I, status: int, t: float, max_steps: int, t_end: float) -> Simulati
     if status == I.MAX_STEPS:
         return _limit(f"step limit max_steps = {max_steps} reached (attempted steps, "
                       "accepted and rejected; raise max_steps, or loosen rtol)", t, t_end)
+    if status == I.OUTPUT_LIMIT:
+        return _limit(f"output limit: storing every step would exceed {MAX_OUTPUT_SAMPLES:,} "
+                      "samples (give output_dt)", t, t_end)
     if status == I.STEP_TOO_SMALL:
         return _limit("step size underflow: the solver cannot meet the tolerance "
                       "(try solver='rosenbrock')", t, t_end)
-    return _limit("the state or its derivative became non-finite (overflow: check the "
-                  "parameters' magnitudes)", t, t_end)
+    return _limit("the step size, the state or its derivative became non-finite "
+                  "(overflow: check the parameters' magnitudes)", t, t_end)
 
 
 def _limit(msg: str, t: float, t_end: float) -> SimulationError:
@@ -270,7 +336,8 @@ def _run_compiled(system, y0, segments, t_end, solver, _scipy_method, rtol, atol
     pauses = None if progress is None else np.arange(1, _CHUNKS) * (t_end / _CHUNKS)
     run = I.integrate(rhs_packed, system.args, y0, segments, rtol=rtol, atol=atol_v,
                       weights=system.weights, grid=t_grid, method=solver,
-                      max_steps=max_steps, pause_times=pauses, on_pause=on_pause)
+                      max_steps=max_steps, pause_times=pauses, on_pause=on_pause,
+                      max_rows=MAX_OUTPUT_SAMPLES)
     if run.status != I.DONE:
         raise _failure(I, run.status, run.t, max_steps, t_end)
     clock[0] = _checkpoint(progress, t_end, t_end, clock[0], max_wall_time)

@@ -57,6 +57,8 @@ from hydrodrive.integrate.loop import (
     new_state,
 )
 
+#: status of :func:`integrate` when storing every step would exceed ``max_rows``
+OUTPUT_LIMIT = 6
 METHODS = {"auto": METHOD_AUTO, "rk45": METHOD_DOPRI5, "rosenbrock": METHOD_ROSENBROCK}
 #: attempted steps per compiled call (per segment) before control returns to Python: about
 #: 10 ms of the drive's steps, so Ctrl-C and max_wall_time act within that
@@ -64,7 +66,7 @@ BUDGET = 20_000
 
 __all__ = [
     "BUDGET", "COUNTERS", "DONE", "FULL", "LOOP", "MAX_STEPS", "METHODS", "NOT_FINITE",
-    "PAUSE", "STEP_TOO_SMALL", "Run", "bind", "integrate", "new_state",
+    "OUTPUT_LIMIT", "PAUSE", "STEP_TOO_SMALL", "Run", "bind", "integrate", "new_state",
 ]
 
 
@@ -75,7 +77,7 @@ class Run:
     Attributes
     ----------
     status : int
-        DONE, or the failure (MAX_STEPS, STEP_TOO_SMALL, NOT_FINITE).
+        DONE, or the failure (MAX_STEPS, STEP_TOO_SMALL, NOT_FINITE, OUTPUT_LIMIT).
     ts, trefs : ndarray
         Stored times [s] and the t_ref of their segment [s]; row 0 is the initial state.
     ys : ndarray
@@ -102,7 +104,8 @@ def integrate(rhs, args: tuple, y0: np.ndarray, seg: np.ndarray, *, rtol: float,
               grid: np.ndarray | None = None, method: str = "auto",
               max_steps: int = 2_000_000, budget: int = BUDGET,
               pause_times: np.ndarray | None = None,
-              on_pause: Callable[[float], None] | None = None) -> Run:
+              on_pause: Callable[[float], None] | None = None,
+              max_rows: int | None = None) -> Run:
     """Integrate ``y' = rhs(t, t_ref, y, args)`` over the restart segments ``seg``.
 
     Parameters
@@ -134,6 +137,9 @@ def integrate(rhs, args: tuple, y0: np.ndarray, seg: np.ndarray, *, rtol: float,
     on_pause : callable or None
         ``on_pause(t)`` at every pause; may raise to stop the run (Ctrl-C raises
         KeyboardInterrupt there).
+    max_rows : int or None
+        Limit on the stored rows when storing every step: the run stops with
+        OUTPUT_LIMIT rather than grow its buffer beyond it.
 
     Returns
     -------
@@ -161,7 +167,12 @@ def integrate(rhs, args: tuple, y0: np.ndarray, seg: np.ndarray, *, rtol: float,
                       float(rtol), atol, wts, int(max_steps), t_pause, int(budget), st, cnt)
         if status == FULL:
             m = ts.shape[0]
-            ts, trefs = np.resize(ts, 2 * m), np.resize(trefs, 2 * m)
+            if max_rows is not None and m >= max_rows:
+                status = OUTPUT_LIMIT
+                break
+            m = min(m, max_rows - m) if max_rows is not None else m
+            ts = np.concatenate([ts, np.empty(m)])
+            trefs = np.concatenate([trefs, np.empty(m)])
             ys = np.concatenate([ys, np.empty((m, n))])
             continue
         if status != PAUSE:

@@ -273,7 +273,7 @@ def _kernel_signature(system: System) -> tuple:
     st, cnt = I.new_state()
     vec, mat = np.empty(1), np.empty((1, 1))
     return tuple(numba.typeof(a) for a in (
-        system.args, vec, vec, mat, vec, vec, vec, mat, True, 0, 1.0, vec, vec, 1, 1.0, 1,
+        system.args, vec, vec, mat, vec, vec, vec, mat, True, 0, 1.0, 1.0, vec, vec, 1, 1.0, 1,
         st, cnt))
 
 

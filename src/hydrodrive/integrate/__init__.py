@@ -54,6 +54,7 @@ from hydrodrive.integrate.loop import (
     NOT_FINITE,
     PAUSE,
     STEP_TOO_SMALL,
+    STIFF_H,
     new_state,
 )
 
@@ -105,7 +106,8 @@ def integrate(rhs, args: tuple, y0: np.ndarray, seg: np.ndarray, *, rtol: float,
               max_steps: int = 2_000_000, budget: int = BUDGET,
               pause_times: np.ndarray | None = None,
               on_pause: Callable[[float], None] | None = None,
-              max_rows: int | None = None) -> Run:
+              max_rows: int | None = None, stiff_h: float = STIFF_H,
+              first_step: float | None = None) -> Run:
     """Integrate ``y' = rhs(t, t_ref, y, args)`` over the restart segments ``seg``.
 
     Parameters
@@ -137,6 +139,12 @@ def integrate(rhs, args: tuple, y0: np.ndarray, seg: np.ndarray, *, rtol: float,
     on_pause : callable or None
         ``on_pause(t)`` at every pause; may raise to stop the run (Ctrl-C raises
         KeyboardInterrupt there).
+    stiff_h : float
+        "auto" switches to the Rosenbrock pair only at stability-limited steps below this
+        [s]; ``inf`` switches at the first sustained stiffness.
+    first_step : float or None
+        First step to try [s] in the first segment; None estimates it (Hairer I, §II.4),
+        as every restart does.
     max_rows : int or None
         Limit on the stored rows when storing every step: the run stops with
         OUTPUT_LIMIT rather than grow its buffer beyond it.
@@ -158,13 +166,16 @@ def integrate(rhs, args: tuple, y0: np.ndarray, seg: np.ndarray, *, rtol: float,
     ts[0], trefs[0], ys[0] = seg[0, 0], seg[0, 0], y
     st, cnt = new_state()
     st[0]["nstore"] = 1
+    if first_step is not None:
+        st[0]["h"] = float(first_step)
     f0 = np.empty(n)
     pauses = np.empty(0) if pause_times is None else np.asarray(pause_times, dtype=float)
     ip = 0
     while True:
         t_pause = pauses[ip] if ip < pauses.shape[0] else np.inf
         status = kern(args, y, f0, seg, grid, ts, trefs, ys, store, METHODS[method],
-                      float(rtol), atol, wts, int(max_steps), t_pause, int(budget), st, cnt)
+                      float(stiff_h), float(rtol), atol, wts, int(max_steps), t_pause,
+                      int(budget), st, cnt)
         if status == FULL:
             m = ts.shape[0]
             if max_rows is not None and m >= max_rows:

@@ -62,8 +62,9 @@ LOOP = np.dtype([
     ("rejected_last", np.int64),
     ("nonfinite", np.int64),     # 1 if the last rejection was a non-finite trial state
 ])
-#: auto: switch to the Rosenbrock pair only when DOPRI5 is held at its stability limit at
-#: steps below this [s] (a stiff mode faster than ~1.6e5 1/s); above it DOPRI5 is cheaper
+#: the drive's default of ``stiff_h``: switch to the Rosenbrock pair only when DOPRI5 is
+#: held at its stability limit at steps below this [s] (a stiff mode faster than
+#: ~1.6e5 1/s); above it DOPRI5 is cheaper on the rig (docs/models.md)
 STIFF_H = 2e-5
 #: stability-limited accepted steps in a row before the switch (dopri5's NSTIFF test)
 STIFF_COUNT = 15
@@ -95,8 +96,8 @@ def _store(ts, trefs, ys, k, t, tref, y):
         ys[k, i] = y[i]
 
 
-def _segment(args, y, f0, t_b, tref, grid, ts, trefs, ys, store_steps, method, rtol,
-             atol, wts, max_steps, t_pause, budget, st, cnt, w, rc, jac, eye):
+def _segment(args, y, f0, t_b, tref, grid, ts, trefs, ys, store_steps, method, stiff_h,
+             rtol, atol, wts, max_steps, t_pause, budget, st, cnt, rc, jac, eye):
     """Steps inside one started segment until t_b [s], a pause, a full buffer or a failure;
     the loop state is in the records ``st`` and ``cnt`` (local copies while stepping, kept in
     registers); returns the status (DONE when the segment reached t_b)."""
@@ -180,7 +181,7 @@ def _segment(args, y, f0, t_b, tref, grid, ts, trefs, ys, store_steps, method, r
                 if dopri5.stiff_hlambda(h, k6, k7, y1, yt, wts) > dopri5.STIFF_HLAMBDA:
                     nonsti = 0
                     iasti += 1
-                    if iasti == STIFF_COUNT and h < STIFF_H:
+                    if iasti == STIFF_COUNT and h < stiff_h:
                         stiff = 1
                         n_stiff += 1
                 else:
@@ -227,7 +228,7 @@ def _segment(args, y, f0, t_b, tref, grid, ts, trefs, ys, store_steps, method, r
     return status
 
 
-def advance(args, y, f0, seg, grid, ts, trefs, ys, store_steps, method, rtol, atol,
+def advance(args, y, f0, seg, grid, ts, trefs, ys, store_steps, method, stiff_h, rtol, atol,
             wts, max_steps, t_pause, budget, st_arr, cnt_arr):
     """Integrate from the state in ``st_arr`` until done, paused, full or failed.
 
@@ -251,6 +252,9 @@ def advance(args, y, f0, seg, grid, ts, trefs, ys, store_steps, method, rtol, at
         Store every accepted step instead of the grid.
     method : int
         METHOD_AUTO, METHOD_DOPRI5 or METHOD_ROSENBROCK.
+    stiff_h : float
+        METHOD_AUTO switches to the Rosenbrock pair only when DOPRI5 is held at its
+        stability limit at steps below this [s] (:data:`STIFF_H` for the drive).
     rtol : float
         Relative tolerance [-].
     atol, wts : ndarray
@@ -272,7 +276,6 @@ def advance(args, y, f0, seg, grid, ts, trefs, ys, store_steps, method, rtol, at
     st = st_arr[0]
     cnt = cnt_arr[0]
     n = y.shape[0]
-    w = np.empty((11, n))
     rc = np.empty((5, n))
     jac = np.zeros((n, n))
     eye = np.eye(n)
@@ -299,8 +302,8 @@ def advance(args, y, f0, seg, grid, ts, trefs, ys, store_steps, method, rtol, at
                 st.jout = np.searchsorted(grid, t_a, side="right")
             st.started = 1
         status = _segment(args, y, f0, t_b, tref, grid, ts, trefs, ys, store_steps,
-                          method, rtol, atol, wts, max_steps, t_pause, budget, st, cnt, w, rc,
-                          jac, eye)
+                          method, stiff_h, rtol, atol, wts, max_steps, t_pause, budget, st,
+                          cnt, rc, jac, eye)
         if status != DONE:
             return status
         st.seg += 1

@@ -347,3 +347,65 @@ def machine() -> dict:
         "numpy": numpy.__version__,
         "scipy": scipy.__version__,
     }
+
+
+DENSE_SAMPLES = 20_001
+"""Output samples of the dense run of :func:`dense` (Hopsan's grid on the 2-s cases)."""
+
+
+def dense(*, repeats: int = 7, cases: Iterable[str] | str | None = None) -> list[dict]:
+    """Cost of output on a fine grid: a 20,001-sample run against a step-only run.
+
+    For each case (generalised model, exact X, and the fundamental model), the same run is
+    timed storing every accepted step (``output_dt=None``) and on a grid of
+    :data:`DENSE_SAMPLES` samples (``output_dt = t_end / 20,000``), which the compiled loop
+    fills from DOPRI5's own order-4 interpolant (Hairer I, §II.6). The steps are the same,
+    so the difference of the integration times (``Result.stats.wall_time``, best of
+    ``repeats``), divided by the samples, is the cost of one output sample; the whole
+    ``simulate()`` call (outputs, Result) is given too.
+
+    Returns
+    -------
+    list of dict
+        One row per case and model: ``wall_steps_s``, ``wall_grid_s``, ``call_steps_s``,
+        ``call_grid_s``, ``n_steps``, ``samples``, ``ns_per_sample`` (integration) and
+        ``ns_per_sample_call`` (whole call).
+    """
+    from hydrodrive.simulation import simulate
+
+    if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
+        raise ParameterError("repeats", repeats, "must be an integer >= 1")
+    rows = []
+    for factory in _case_factories(cases):
+        case = factory()
+        dt = case.t_end / (DENSE_SAMPLES - 1)
+        for model in ("generalised", "fundamental"):
+            def run(output_dt, _case=case, _model=model):
+                return simulate(_case.drive, _case.command, _case.t_end, model=_model,
+                                output_dt=output_dt)
+
+            res = {}
+            for output_dt in (None, dt):   # warm-up: compile / load the cache
+                run(output_dt)
+            best = {None: [math.inf, math.inf], dt: [math.inf, math.inf]}
+            for _ in range(repeats):      # alternate the two runs, best of each
+                for output_dt in (None, dt):
+                    gc.collect()
+                    t0 = time.perf_counter()
+                    r = run(output_dt)
+                    call = time.perf_counter() - t0
+                    b = best[output_dt]
+                    b[0] = min(b[0], r.stats.wall_time)
+                    b[1] = min(b[1], call)
+                    res[output_dt] = r
+            n = res[dt].t.size
+            assert res[dt].stats.n_steps == res[None].stats.n_steps
+            rows.append({
+                "case": case.name, "model": model, "samples": n,
+                "n_steps": res[None].stats.n_steps,
+                "wall_steps_s": best[None][0], "wall_grid_s": best[dt][0],
+                "call_steps_s": best[None][1], "call_grid_s": best[dt][1],
+                "ns_per_sample": (best[dt][0] - best[None][0]) / (n - 1) * 1e9,
+                "ns_per_sample_call": (best[dt][1] - best[None][1]) / (n - 1) * 1e9,
+            })
+    return rows

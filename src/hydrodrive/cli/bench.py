@@ -176,3 +176,29 @@ def sim(
 
 
 app.add_typer(bench_app, name="bench")
+
+
+@bench_app.command("dense")
+def dense(
+    repeats: int = typer.Option(7, "--repeats", help="Timed runs per variant; the best is kept."),
+    case: Annotated[list[str] | None, typer.Option(
+        "--case", help="square, sawtooth or underlap-sine (repeatable); default all."
+    )] = None,
+    fmt: str = typer.Option("table", "--format", help="table, csv or json."),
+) -> None:
+    """Dense output: ns per output sample, a 20,001-sample run against a step-only run."""
+    from hydrodrive.bench.sim import dense as run_dense
+    from hydrodrive.cli.xfactor import _check_format, emit
+
+    _check_format(fmt)
+    rows = run_dense(repeats=repeats, cases=case or None)
+    for r in rows:
+        for k in ("wall_steps_s", "wall_grid_s", "call_steps_s", "call_grid_s"):
+            r[k[:-2] + "_ms"] = r[k] * 1e3
+    cols = [
+        ("case", "case", ""), ("model", "model", ""), ("n_steps", "steps", ""),
+        ("samples", "samples", ""), ("wall_steps_ms", "steps-only ms", ".3f"),
+        ("wall_grid_ms", "20,001 samples ms", ".3f"), ("ns_per_sample", "ns / sample", ".1f"),
+        ("ns_per_sample_call", "ns / sample (call)", ".1f"),
+    ]
+    emit(rows, cols, fmt, "hydrodrive bench dense (integration time, best of runs)")

@@ -7,12 +7,12 @@ rtol 1e-6 with ``solver="auto"``, it measures (best of ``--repeats``):
 
 * ``call``      the whole ``simulate()`` call;
 * ``build``     ``models.system.build()`` + ``initial_state()`` (linking, in Python);
-* ``wall``      ``Result.stats.wall_time`` (``_run_compiled``: segments + kernel calls);
-* ``kernel``    the ``integrate.integrate_segment`` calls alone, on the same segments;
+* ``wall``      ``Result.stats.wall_time`` (``_run_compiled``: the compiled loop's calls);
+* ``kernel``    the compiled loop (``integrate.bind``) alone, on the same segments;
 * ``outputs``   ``models.rhs.outputs_many`` on the stored steps;
 * ``segments``  ``simulation._segments`` (breakpoints, restart segments; inside ``wall``);
-* ``dispatch``  one ``integrate_segment`` call over an empty span from Python [µs] (the
-  numba dispatcher's cost per segment);
+* ``dispatch``  one call of the compiled loop over an empty span from Python [µs] (the
+  numba dispatcher's cost per call);
 * ``rhs``       one RHS evaluation in a compiled loop over the run's own states [ns];
 * ``rhs_share`` n_rhs × rhs / kernel: the share of the kernel spent inside the RHS;
 * the step-size statistics of the run (median h, and h·|λ_max| with λ_max the largest
@@ -68,23 +68,27 @@ def _best(fn, repeats):
 
 
 def _kernel_only(system, y0, t_end, rtol):
-    """The integrate_segment calls of _run_compiled, without the Python around them."""
-    segs = _segments(system, t_end, False)
+    """The compiled loop of _run_compiled (integrate.bind(rhs_packed)) in one call, storing
+    every step, without the Python around it; returns the work-counter record."""
+    from hydrodrive.integrate.loop import new_state
+    from hydrodrive.models.rhs import rhs_packed
+
+    segs = _segments(system, t_end)
     atol_v = rtol * system.scales
-    args = system.args
-    method = I.METHODS["auto"]
+    kern = I.bind(rhs_packed)
+    n = y0.shape[0]
+    cap = 400_000
+    ts, trefs, ys = np.empty(cap), np.empty(cap), np.empty((cap, n))
     empty = np.empty(0)
 
     def run():
         y = y0.copy()
-        stats = np.zeros(I.N_STATS, dtype=np.int64)
-        h = -1.0
-        for a, b, tref, restart in segs:
-            if restart:
-                h = -1.0
-            h, _, _, _ = I.integrate_segment(y, a, b, tref, h, method, *args, rtol, atol_v,
-                                             system.weights, empty, True, 10**7, stats)
-        return stats
+        st, cnt = new_state()
+        st[0]["nstore"] = 1
+        kern(system.args, y, np.empty(n), segs, empty, ts, trefs, ys, True,
+             I.METHODS["auto"], I.STIFF_H, rtol, atol_v, system.weights, 10**7, np.inf,
+             10**9, st, cnt)
+        return cnt[0]
 
     return run
 
@@ -131,7 +135,7 @@ def profile(repeats: int = 20, rtol: float = 1e-6) -> list[dict]:
             t_kernel, stats = _best(kern, repeats)
             ts = res.t
             trefs = np.empty_like(ts)
-            for a, b, tref, _ in _segments(system, case.t_end, False):
+            for a, b, tref in _segments(system, case.t_end):
                 trefs[(ts >= a) & (ts <= b)] = tref
             ys = np.column_stack([res.xs, np.zeros_like(ts), res.x, res.v,
                                   res.ple if model == "generalised" else res.p1,
@@ -147,26 +151,22 @@ def profile(repeats: int = 20, rtol: float = 1e-6) -> list[dict]:
             t_rhs, _ = _best(lambda ts=ts, trefs=trefs, ys=ys, s=system, r=reps:
                              _rhs_loop(ts, trefs, ys, *s.args, r), max(3, repeats // 4))
             ns_rhs = t_rhs / (reps * ts.size) * 1e9
-            t_seg, _ = _best(lambda s=system, c=case: _segments(s, c.t_end, False), repeats)
-            st0 = np.zeros(I.N_STATS, dtype=np.int64)
-            yy = y0.copy()
-            e0 = np.empty(0)
-            t_disp, _ = _best(lambda s=system, yy=yy, st0=st0, e0=e0: I.integrate_segment(
-                yy, 0.0, 0.0, 0.0, 1.0, I.METHOD_AUTO, *s.args, rtol, s.scales * rtol,
-                s.weights, e0, True, 1, st0), 50 * repeats)
+            t_seg, _ = _best(lambda s=system, c=case: _segments(s, c.t_end), repeats)
+            k0 = _kernel_only(system, y0, 1e-300, rtol)   # a span with nothing to do
+            t_disp, _ = _best(k0, 50 * repeats)
             h = np.diff(ts)
             h = h[h > 0]
             sample = np.linspace(1, ts.size - 2, min(200, ts.size - 2)).astype(int)
             lam = np.array([_jac_lambda(system, ts[i], trefs[i], ys[i]) for i in sample])
             hl = h[np.minimum(sample, h.size - 1)] * lam
-            n_rhs = int(stats[I.ST_RHS])
-            n_steps = int(stats[I.ST_STEPS])
+            n_rhs = int(stats["rhs"])
+            n_steps = int(stats["steps"])
             scaling = {}
             for rt in (1e-5, 1e-6, 1e-7, 1e-8):
                 k = _kernel_only(system, y0, case.t_end, rt)
                 k()
                 tk, st = _best(k, max(3, repeats // 4))
-                scaling[f"{rt:g}"] = {"steps": int(st[I.ST_STEPS]), "kernel_ms": tk * 1e3}
+                scaling[f"{rt:g}"] = {"steps": int(st["steps"]), "kernel_ms": tk * 1e3}
             rows.append({
                 "case": case.name, "model": model, "x_factor": xf if model == "generalised"
                 else None,
@@ -174,8 +174,8 @@ def profile(repeats: int = 20, rtol: float = 1e-6) -> list[dict]:
                 "kernel_ms": t_kernel * 1e3, "outputs_ms": t_out * 1e3,
                 "python_in_wall_ms": (t_wall - t_kernel) * 1e3,
                 "segments_ms": t_seg * 1e3, "dispatch_us": t_disp * 1e6,
-                "n_steps": n_steps, "n_rhs": n_rhs, "n_rejected": int(stats[I.ST_REJECT]),
-                "n_segments": len(_segments(system, case.t_end, False)),
+                "n_steps": n_steps, "n_rhs": n_rhs, "n_rejected": int(stats["rejected"]),
+                "n_segments": len(_segments(system, case.t_end)),
                 "rhs_ns": ns_rhs, "kernel_ns_per_rhs": t_kernel / n_rhs * 1e9,
                 "rhs_share": n_rhs * ns_rhs * 1e-9 / t_kernel,
                 "us_per_step": t_kernel / n_steps * 1e6,

@@ -165,3 +165,15 @@ def test_cli_bad_input_exit_2(capsys, args):
     code, _, err = run(capsys, "bench", "sim", "--no-scipy", *args)
     assert code == 2
     assert err.startswith("error: ")
+
+
+def test_bench_dense_rows():
+    # the dense-output benchmark: same steps with and without the 20,001-sample grid
+    from hydrodrive.bench.sim import DENSE_SAMPLES, dense
+
+    rows = dense(repeats=1, cases="square")
+    assert [r["model"] for r in rows] == ["generalised", "fundamental"]
+    for r in rows:
+        assert r["samples"] == DENSE_SAMPLES
+        assert r["n_steps"] > 0 and r["wall_grid_s"] > 0 and r["wall_steps_s"] > 0
+        assert math.isfinite(r["ns_per_sample"])

@@ -21,8 +21,9 @@ RTOL_MAX = 1e-3
 #: scale; below it the absolute part of the error test is below the states' rounding
 ATOL_MIN = 1e-15
 #: largest absolute tolerance, as a fraction of each state's scale [-]. Measured as for
-#: RTOL_MAX (rtol 1e-6): usable up to 1e-2 (0.5 % of travel, 17 % of Ps at worst), wrong
-#: from 3e-2 on (the generalised model's final x 160-180 mm off); capped at 1e-3.
+#: RTOL_MAX (rtol 1e-6): usable up to 3e-3 (0.5 % of the travel, 5 % of Ps at worst); at
+#: 1e-2 the generalised sine is 1.3 mm and 12 bar off, and from 3e-2 on the generalised
+#: model's position is 160-180 mm off; capped at 1e-3, as rtol.
 ATOL_MAX = 1e-3
 #: largest number of output samples one run may allocate: each sample holds ~34 float64
 #: along the way (states, times, outputs, Result columns), ~270 B, so 1e7 samples ~2.7 GB

@@ -248,3 +248,15 @@ def test_bench_and_reproduce_share_the_paper_without_importing_each_other() -> N
     # the eq 48 numbers are written once in the package (xfactor/paper.py)
     hits = [f for f in root.rglob("*.py") if "0.09352" in f.read_text(encoding="utf-8")]
     assert [f.relative_to(root).as_posix() for f in hits] == ["xfactor/paper.py"]
+
+
+def test_bench_dense_rows():
+    # the dense-output benchmark: same steps with and without the 20,001-sample grid
+    from hydrodrive.bench.sim import DENSE_SAMPLES, dense
+
+    rows = dense(repeats=1, cases="square")
+    assert [r["model"] for r in rows] == ["generalised", "fundamental"]
+    for r in rows:
+        assert r["samples"] == DENSE_SAMPLES
+        assert r["n_steps"] > 0 and r["wall_grid_s"] > 0 and r["wall_steps_s"] > 0
+        assert math.isfinite(r["ns_per_sample"])

@@ -44,3 +44,10 @@ def rhs(t, t_ref, y, P, IP, terms, table, fterms, ftable, ctrl, dy):
         _R4(t, t_ref, y, args, dy)
     else:
         _R5(t, t_ref, y, args, dy)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def rhs_packed(t, t_ref, y, args, dy):
+    """:func:`rhs` in the integrator's contract ``rhs(t, t_ref, y, args, dydt)``
+    (:mod:`hydrodrive.integrate`), ``args`` = ``System.args``."""
+    rhs(t, t_ref, y, args[0], args[1], args[2], args[3], args[4], args[5], args[6], dy)

@@ -234,9 +234,7 @@ def _warm(system: System, y0: np.ndarray) -> None:
     process reads numba's on-disk cache, which would otherwise count as solver time. Nothing
     is integrated here, so no drive, however extreme, can hang in it."""
     from hydrodrive import integrate as I
-    from hydrodrive.models.rhs import rhs_packed
-
-    kern = I.bind(rhs_packed)
+    kern = I.bind(system.rhs)
     if not kern.signatures:
         kern.compile(_kernel_signature(system))
     system.outputs_many(np.zeros(1), np.zeros(1), y0[None, :].copy())
@@ -300,7 +298,6 @@ def _run_compiled(system, y0, segments, t_end, solver, _scipy_method, rtol, atol
     every 1/_CHUNKS of t_end — between steps, resuming with the same step, so the numbers
     are those of a run without callback — for the callback, the wall-time limit and Ctrl-C."""
     from hydrodrive import integrate as I
-    from hydrodrive.models.rhs import rhs_packed
 
     clock = [wall0]
 
@@ -308,7 +305,7 @@ def _run_compiled(system, y0, segments, t_end, solver, _scipy_method, rtol, atol
         clock[0] = _checkpoint(progress, t, t_end, clock[0], max_wall_time)
 
     pauses = None if progress is None else np.arange(1, _CHUNKS) * (t_end / _CHUNKS)
-    run = I.integrate(rhs_packed, system.args, y0, segments, rtol=rtol, atol=atol_v,
+    run = I.integrate(system.rhs, system.args, y0, segments, rtol=rtol, atol=atol_v,
                       weights=system.weights, grid=t_grid, method=solver,
                       max_steps=max_steps, pause_times=pauses, on_pause=on_pause,
                       max_rows=MAX_OUTPUT_SAMPLES)
@@ -326,8 +323,7 @@ def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v,
     """scipy.integrate.solve_ivp on the same compiled RHS, restarted at every breakpoint."""
     from scipy.integrate import solve_ivp
 
-    from hydrodrive.models.rhs import rhs
-
+    rhs = system.rhs
     args = system.args
     atol_s = np.where(system.weights > 0, atol_v, 1.0)
     y = y0.copy()
@@ -349,7 +345,7 @@ def _run_scipy(system, y0, segments, t_end, _solver, scipy_method, rtol, atol_v,
 
         def f(t, yy, _tref=tref):
             dy = np.empty(y0.size)
-            rhs(t, _tref, yy, *args, dy)
+            rhs(t, _tref, yy, args, dy)
             return dy
 
         sol = solve_ivp(f, (a, b), y, method=scipy_method, rtol=rtol, atol=atol_s,

@@ -34,6 +34,9 @@ def _digest(py) -> str:
     """Digest of the RHS's own code and of its module's source (if it has a file)."""
     code = py.__code__
     parts = [code.co_code, repr(code.co_consts).encode(), repr(code.co_names).encode()]
+    # a closure's frozen values (an assembly's state and parameter offsets) are part of the
+    # RHS: two assemblies made by one maker share the code, not the compiled loop
+    parts += [repr(cell.cell_contents).encode() for cell in (py.__closure__ or ())]
     try:
         parts.append(inspect.getsource(inspect.getmodule(py)).encode())
     except (OSError, TypeError):
@@ -57,8 +60,9 @@ def bind(rhs):
     Parameters
     ----------
     rhs : numba-jitted function
-        ``rhs(t, t_ref, y, args, dydt) -> None`` (a module-level function, so that the
-        compiled copy can be cached).
+        ``rhs(t, t_ref, y, args, dydt) -> None``: a module-level function, or a closure over
+        plain values (an assembly's offsets), so that the compiled copy can be cached; the
+        values enter the copy's cache name.
 
     Returns
     -------

@@ -1,6 +1,7 @@
 """Independent steady states of the drive, for the model validation tests.
 
-Written from the equations (SPEC §2-3, paper eqs 6-7, 17-22, 27) with scipy's brentq, sharing
+Written from the equations (docs/specification.md §2-3, paper eqs 6-7, 17-22, 27) with
+scipy's brentq, sharing
 no code with hydrodrive's kernels: if a kernel or the linking in ``models/rhs.py`` is wrong,
 these disagree with ``simulate()``.
 

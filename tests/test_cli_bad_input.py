@@ -178,7 +178,7 @@ CASES = [
     Case("bad-format", args=["--format", "xls"], expect=("xls", "parquet", "netcdf")),
     Case("check-bad-input", cmd="check", toml=add('[drive.supply]\nps = "70 kg"'),
          expect=("drive.supply.ps", "got mass")),
-    # issue 7 item 8: a quantity is one number and a unit (each of these was misread)
+    # a quantity is one number and a unit (each of these was misread)
     *[Case(f"malformed-quantity-{i}", args=["--set", f"supply.ps={text}"],
            expect=("drive.supply.ps", text, "one number and a unit", "(from --set)"))
       for i, text in enumerate(["70 bar 2", "70 bar + 30 bar", "70 bar!", "70 bar # typo",
@@ -189,7 +189,7 @@ CASES = [
          expect=("drive.load.viscous", "'inf' is not a unit")),
     Case("check-malformed-quantity", cmd="check", args=["--set", "supply.ps=70 bar 2"],
          expect=("drive.supply.ps", "unexpected '2'")),
-    # issue 7 item 10: check runs the same validation as run, output size included
+    # check runs the same validation as run, output size included
     *[Case(f"{cmd}-{name}", cmd=cmd, args=["--set", setting], expect=expect)
       for cmd in ("check", "run")
       for name, setting, expect in [
@@ -211,7 +211,7 @@ CASES = [
           ("rtol-1e-300", "simulation.rtol=1e-300", ("simulation.rtol", ">= 1e-13")),
           ("atol-1e300", "simulation.atol=1e300", ("simulation.atol", "<= 0.1")),
       ]],
-    # issue 7 item 11: no traceback ever, whatever the size or nesting of the input
+    # no traceback ever, whatever the size or nesting of the input
     Case("deep-arrays", toml=add("[drive.supply]\nps = " + "[" * 1000 + "]" * 1000),
          expect=("scenario", "nested deeper than 32 levels")),
     Case("deep-inline-tables", toml=add("[drive.supply]\nps = " + "{a = " * 1000 + "1"
@@ -243,7 +243,7 @@ CASES = [
          expect=("command.terms", "at most 256 terms")),
     Case("many-unknown-keys", toml=add("[drive.supply]\n" + "".join(
         f"k{i} = 1\n" for i in range(2000))), expect=("2000 problems", "... and 1975 more")),
-    # issue 9 item 4: a bare number for a dimensional key is refused, naming the unit
+    # a bare number for a dimensional key is refused, naming the unit
     Case("bare-number-set", args=["--set", "supply.ps=210"],
          expect=("drive.supply.ps = 210", "a bare number needs a unit", '"70 bar"',
                  '"210 Pa"', "(from --set)")),
@@ -255,7 +255,7 @@ CASES = [
          expect=("simulation.t_end = 2", '"5 ms"', '"2 s"')),
     Case("check-bare-number", cmd="check", args=["--set", "supply.ps=210"],
          expect=("drive.supply.ps = 210", "a bare number needs a unit")),
-    # issue 7 item 12: messages say what is wrong, with the key path as written
+    # messages say what is wrong, with the key path as written
     Case("nested-sum", toml=BASE.replace(
         'type = "square"\namplitude = "5 V"\nfrequency = "0.5 Hz"\n',
         'type = "sum"\n[[command.terms]]\ntype = "sum"\n[[command.terms.terms]]\n'

@@ -2,7 +2,8 @@
 error (PI), its output saturation is respected, and velocity control holds 90 mm/s.
 
 Physics of the P-only offset: at rest, unloaded (friction is 0 at v = 0), the cylinder
-stands still only at the hydraulic null xs = s*·u, s* = −(√γ−1)/(√γ+1) (SPEC §4.4). A
+stands still only at the hydraulic null xs = s*·u, s* = −(√γ−1)/(√γ+1)
+(docs/specification.md §4.4). A
 P controller commands xs = KA·Ks·kp·e, so it must keep the error e = s*·u/(KA·Ks·kp): a
 predictable, nonzero offset (≈ −30 µm at kp = 1000 V/m, the piston past the reference).
 The integral term removes it.
@@ -87,7 +88,7 @@ def test_velocity_control_holds_90_mm_per_s(model):
     # limited by the integrator (rtol 1e-9); measured 5e-9 m/s. Bound 1e-6 m/s.
     assert np.max(np.abs(r.v[tail] - 0.09)) < 1e-6
     assert r.v[-1] == pytest.approx(0.09, abs=1e-6)
-    # it takes about the open-loop voltage for 90 mm/s (SPEC §6: ≈ 49 % opening, 4.8 V);
+    # it takes about the open-loop voltage for 90 mm/s (≈ 49 % opening, 4.8 V);
     # the saturation at the default ±10 V is respected
     assert np.all(np.abs(r.u) <= 10.0)
     assert r.u[-1] == pytest.approx(4.8, abs=0.3)

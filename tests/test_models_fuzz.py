@@ -158,7 +158,8 @@ def test_random_drives_and_commands_stay_finite(drive, command, model, t_end, x0
 
 
 def _x_continuous(drive):
-    """X(xs) is continuous unless Av1 = Av2 = 0 somewhere without clearance (SPEC §1)."""
+    """X(xs) is continuous unless Av1 = Av2 = 0 somewhere without clearance
+    (docs/specification.md §1)."""
     pa, bt, at, pb = drive.ports.edge_laps
     return drive.ports.radial_clearance > 0.0 or max(pa, bt) + max(at, pb) > 0.0
 

@@ -2,8 +2,8 @@
 
 * constant spool and load, extending and retracting: pressures against eqs 17-20 and the
   velocity against an independent brentq solution of eqs 6-7 + eq 27 (``_steady_state``);
-* the γ² pressure jump across null (Viersma; SPEC §5);
-* the hydraulic null s* (SPEC §4.4);
+* the γ² pressure jump across null (Viersma; docs/specification.md §5);
+* the hydraulic null s* (docs/specification.md §4.4);
 * γ = 1, the textbook symmetric cylinder.
 
 Why the steady pressures obey eqs 17-20 (outside the underlap, PT = 0), from eqs 6-7 with
@@ -183,7 +183,7 @@ def _null_run(model, s, t_end):
 
 def test_hydraulic_null_fundamental():
     # At xs = s*·u: r = Av1/Av2 = (1+s*)/(1−s*) = 1/√γ, and Q1 = Q2 = 0 with v = 0 needs
-    # P1 = Ps/(1+γ), P2 = γPs/(1+γ) (then P1·A1 = P2·A2: no force, SPEC §4.4).
+    # P1 = Ps/(1+γ), P2 = γPs/(1+γ) (then P1·A1 = P2·A2: no force, docs/specification.md §4.4).
     # The fundamental model has a slow common mode (both pressures together through the
     # null leakage, τ ≈ 0.16 s measured), so it runs 2.5 s (≈ 15 τ).
     r = _null_run("fundamental", S_STAR, 2.5)

@@ -79,7 +79,8 @@ def _x_rate_pair(drive, x0):
 def _x_rate_coefficient(drive, r):
     """|V1/B1 − γV2/B2| / (γ²V1/B1 + V2/B2) along r where the spool is in the underlap.
 
-    It is the factor of dX/dt in the X-rate term of ple_rhs (SPEC §3 with B1, B2), and X moves
+    It is the factor of dX/dt in the X-rate term of ple_rhs (docs/specification.md §3 with
+    B1, B2), and X moves
     only inside the underlap.
     """
     c, fl = drive.cylinder, drive.fluid

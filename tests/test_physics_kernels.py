@@ -2,7 +2,7 @@
 
 Kernels under test: orifice blend, port areas (eq 46 + clearance), gas/cavitation bulk
 modulus, Stribeck friction, end stops, the generalised actuator (eqs 16, 21-26) and the
-pressure equation with the X-rate term (SPEC §3).
+pressure equation with the X-rate term (docs/specification.md §3).
 
 Tolerances of "exact" identities are a few units of float64 rounding (1e-12 relative, or
 ``REL`` below): the kernels evaluate the same algebra in a different order than the test.
@@ -84,7 +84,8 @@ W = 11.35e-3  # [m] area gradient of the preset
 
 @pytest.mark.parametrize("lap", [4.5e-6, 0.0, -4.5e-6])
 def test_port_areas_are_eq46_without_clearance(lap):
-    # eq 46 (SPEC §1): Av1 = w·max(xs + u, 0), Av2 = w·max(u − xs, 0), exactly (== on floats)
+    # eq 46 (docs/specification.md §1): Av1 = w·max(xs + u, 0), Av2 = w·max(u − xs, 0),
+    # exactly (== on floats)
     for xs in np.concatenate([RNG.uniform(-3e-4, 3e-4, 300), [lap, -lap, 0.0]]):
         a_pa, a_bt, a_at, a_pb = port_areas(xs, W, lap, lap, lap, lap, 0.0)
         assert a_pa == a_bt == W * max(xs + lap, 0.0)
@@ -345,13 +346,13 @@ def test_ple_rhs_is_eq23_24_for_equal_bulk_moduli():
 
 
 def test_ple_rhs_is_the_difference_of_the_chamber_equations():
-    # Derivation check (SPEC §3): on the manifold of eqs 21-22 with X moving,
+    # Derivation check (docs/specification.md §3): on the manifold of eqs 21-22 with X moving,
     #   dP1/dt = (Ps·dX/dt + γ²·dh/dt)/(1+γ³),  dP2/dt = (γPs·dX/dt − dh/dt)/(1+γ³),
-    # h = ½(1+γ)PLE, and the chamber equations (eqs 10-15, SPEC §2)
+    # h = ½(1+γ)PLE, and the chamber equations (eqs 10-15, docs/specification.md §2)
     #   (V1/B1)·dP1/dt = Q1 − A1·v,  (V2/B2)·dP2/dt = A2·v − Q2,
     # subtracted, give (V1/B1)dP1/dt − (V2/B2)dP2/dt = 2·(QLE − AE·v) with QLE = (Q1+Q2)/2.
     # ple_rhs must satisfy that for any B1, B2 and dX/dt; and its dX/dt term must equal the
-    # SPEC's −2·Ps·(V1 − γV2)/((1+γ)(γ²V1 + V2))·dX/dt when B1 = B2.
+    # docs/specification.md's −2·Ps·(V1 − γV2)/((1+γ)(γ²V1 + V2))·dX/dt when B1 = B2.
     for _ in range(500):
         a2 = RNG.uniform(1e-4, 1e-2)
         gam = RNG.uniform(0.3, 5.0)
@@ -371,7 +372,7 @@ def test_ple_rhs_is_the_difference_of_the_chamber_equations():
         lhs = v1 / b1 * dp1 - v2 / b2 * dp2
         scale = abs(v1 / b1 * dp1) + abs(v2 / b2 * dp2) + 2 * (abs(qle) + ae * abs(vel))
         assert lhs == pytest.approx(2 * (qle - ae * vel), abs=1e-11 * scale)
-        # the X-rate term alone, equal moduli: SPEC §3 formula (B cancels)
+        # the X-rate term alone, equal moduli: docs/specification.md §3 formula (B cancels)
         term = ple_rhs(qle, vel, ae, gam, v1, v2, b1, b1, ps, xdot) - ple_rhs(
             qle, vel, ae, gam, v1, v2, b1, b1, ps, 0.0)
         spec = -2 * ps * (v1 - gam * v2) / ((1 + gam) * (gam**2 * v1 + v2)) * xdot

@@ -64,7 +64,7 @@ def test_units_agree_with_params_units():
 def test_sources_paper_or_assumed_with_reason():
     prov = presets.provenance(NAME)
     paper = {p for p, (_, _, src) in prov.items() if src == "paper"}
-    # SPEC §6: the paper's own numbers (order: the paper's valve is first order)
+    # docs/specification.md §6: the paper's own numbers (order: the paper's valve is first order)
     assert paper == {
         "cylinder.a1", "cylinder.a2", "supply.ps", "supply.pt", "ports.underlap",
         "valve.order",
@@ -79,7 +79,8 @@ def test_sources_paper_or_assumed_with_reason():
 
 def test_paper_values_at_their_published_precision():
     d = presets.get(NAME)
-    # SPEC §6 / the paper: A1 = 11.43 cm², A2 = 5.80 cm², Ps = 70 bar, PT = 0, u = 4.5 µm
+    # docs/specification.md §6 / the paper: A1 = 11.43 cm², A2 = 5.80 cm², Ps = 70 bar,
+    # PT = 0, u = 4.5 µm
     assert d.cylinder.a1 == pytest.approx(11.43e-4, rel=1e-12)
     assert d.cylinder.a2 == pytest.approx(5.80e-4, rel=1e-12)
     assert round(d.gamma, 4) == 1.9707

@@ -1,5 +1,5 @@
 """End-to-end tests of ``hydrodrive reproduce``: files, a self-contained HTML, captions, and
-the report's numbers against the API's (issue 4, points 3 and 5).
+the report's numbers against the API's.
 
 The report is built once per module by running the CLI in a subprocess (``--repeats 1``);
 the bad-input tests run in-process and stop before anything is computed.

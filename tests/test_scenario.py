@@ -398,7 +398,7 @@ def test_examples_load_without_pint() -> None:
     assert out.stdout.strip() == "False"
 
 
-# ------------------------------------------------------------- issue 7 items 11-12
+# ------------------------------------------------------------- input limits and messages
 def test_utf8_bom_is_accepted_in_toml(tmp_path) -> None:
     from hydrodrive.scenario import load_scenario
 
@@ -429,7 +429,7 @@ def test_csv_table_time_unit(tmp_path) -> None:
         table_from_csv("/dev/zero")
 
 
-# ------------------------------------------------------------- issue 9 item 4: units
+# ------------------------------------------------------------- bare numbers and units
 def test_bare_number_for_a_dimensional_key_is_refused() -> None:
     with pytest.raises(ScenarioError) as info:
         scen(STEP + SIM, overrides=["supply.ps=210"])

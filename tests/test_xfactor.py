@@ -192,7 +192,8 @@ def test_table2_exact_shares_and_eq48():
     (the paper prints 46 % for 44.95 % at γ = 1.5), and eq 48 fits Table 2 to 0.3 points."""
     rows = table2()
     assert [r["gamma"] for r in rows] == [t[0] for t in paper.TABLE2]
-    expected_exact = [0.4495, 0.4160, 0.3874, 0.3660, 0.3333]  # SPEC §4.4, 4 digits
+    # 1/(1+√γ) to 4 digits (docs/specification.md §4.4)
+    expected_exact = [0.4495, 0.4160, 0.3874, 0.3660, 0.3333]
     for row, e in zip(rows, expected_exact, strict=True):
         assert row["exact_share_x4"] == pytest.approx(e, abs=5e-5)
         assert abs(row["exact_share_x4"] - row["paper_share_x4"]) < 0.011

@@ -1,4 +1,4 @@
-"""Proofs of the closed form (SPEC §4.3-4.4), not trust in it.
+"""Proofs of the closed form (docs/specification.md §4.3-4.4), not trust in it.
 
 1. sympy: eq 40, built from eqs 30-39, factors over t = √γ into two quadratics in X, and the
    closed form is the larger root of one of them (Vieta with its conjugate).
@@ -68,7 +68,7 @@ def test_eq40_factors_into_two_quadratics_and_closed_form_is_a_larger_root():
     rest = [f for f, _ in factors if sp.Poly(f, X).degree() == 0]
     assert len(quads) == 2 and all(e == 1 for f, e in factors if f in quads)
     assert len(rest) + len(quads) == len(factors)  # nothing of degree 1, 3 or 4 is left
-    # the closed form of SPEC §4.3: X = (P + C·√D)/E
+    # the closed form of docs/specification.md §4.3: X = (P + C·√D)/E
     P = (
         r**4 * (t**6 + 1)
         + 2 * r**3 * t**3

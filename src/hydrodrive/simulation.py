@@ -104,11 +104,13 @@ def simulate(
     t_end : float
         End time [s], > 0.
     model : {"generalised", "fundamental"}
-        Leaney's one-pressure model (SPEC §3, eqs 21-27) or the two-chamber model (SPEC §2).
+        Leaney's one-pressure model (docs/specification.md §3, eqs 21-27) or the
+        two-chamber model (docs/specification.md §2).
     x_factor : {"exact", "quartic", "quartic-exact", "numerical"}
         X-factor method of the generalised model (ignored by the fundamental one).
     x_rate : bool
-        Add the compressibility flow of the moving X to eq 23 (SPEC §3; not in the paper).
+        Add the compressibility flow of the moving X to eq 23 (docs/specification.md §3;
+        not in the paper).
     rtol : float
         Relative tolerance [-] of the local error, in [1e-13, 1e-3]
         (:mod:`hydrodrive.limits`; docs/models.md, "Numerical limits").

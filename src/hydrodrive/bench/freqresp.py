@@ -5,7 +5,7 @@ from 1 Hz to 0.8·ω_h/2π (ω_h the lowest hydraulic natural frequency over the
 :func:`hydrodrive.natural_frequency`), valve voltage → piston velocity, on the preset rig at
 the null (1 mV amplitude) and extending at 50 mm/s (50 mV), for both models. Each sweep is
 run once untimed (numba cache load), then ``repeats`` times; the best wall time is kept. The
-target (issue 10) is ≤ 10 s per sweep on one core: where the OS allows it the process is
+target (docs/linear.md) is ≤ 10 s per sweep on one core: where the OS allows it the process is
 pinned to one CPU for the timed runs (and unpinned after), so no BLAS thread helps.
 """
 
@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 TARGET_S = 10.0
-"""Target wall time of one 30-point sweep [s] (issue 10)."""
+"""Target wall time of one 30-point sweep [s] (docs/linear.md)."""
 
 CASES = (("null", {}, 1e-3), ("extending", {"v": 0.05}, 0.05))
 

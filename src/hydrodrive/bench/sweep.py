@@ -19,7 +19,7 @@ Figures, each measured once (a sweep of thousands of cases is its own average):
   (scheduling, transfers, idle workers at the end); ``load_average`` the machine's 1-minute
   load when the run ended (other processes share the cores).
 
-Targets (issue 11): ≤ 30 s wall with 2 workers including the cluster start; 2 workers ≥ 1.8×
+Targets (docs/sweeps.md): ≤ 30 s wall with 2 workers including the cluster start; 2 workers ≥ 1.8×
 the cases/s of 1; overhead above simulate() ≤ 20 %.
 """
 

@@ -1,4 +1,4 @@
-"""``hydrodrive run``, ``hydrodrive check`` and ``hydrodrive presets`` (issue 4).
+"""``hydrodrive run``, ``hydrodrive check`` and ``hydrodrive presets``.
 
 Only typer (and the standard library) is imported at module level; the scenario layer,
 numba, pandas, matplotlib and rich are imported inside the commands.

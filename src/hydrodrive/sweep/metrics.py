@@ -185,7 +185,8 @@ def supply_margin(result: Any, ctx: Context) -> float:
 
 
 def _inside(result: Any) -> np.ndarray:
-    """Samples with the spool inside the underlap, |xs| < u (SPEC notation; paper eq 46)."""
+    """Samples with the spool inside the underlap, |xs| < u (docs/specification.md §1;
+    paper eq 46)."""
     return np.abs(result.xs) < result.drive.ports.underlap
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from hydrodrive import limits
 from hydrodrive.cli import main
 
 BASE = """\
@@ -156,7 +157,7 @@ CASES = [
     Case("rtol-zero", toml=edit('output_dt = "1 ms"', "rtol = 0"),
          expect=("simulation.rtol = 0", "must be >= 1e-13")),
     Case("rtol-too-large", toml=edit('output_dt = "1 ms"', "rtol = 0.5"),
-         expect=("simulation.rtol = 0.5", "must be <= 0.1")),
+         expect=("simulation.rtol = 0.5", f"must be <= {limits.RTOL_MAX:g}")),
     Case("output_dt-longer-than-t_end", toml=edit('output_dt = "1 ms"', 'output_dt = "1 s"'),
          expect=('simulation.output_dt = "1 s"', "must be <= t_end")),
     Case("missing-t_end", toml=edit('t_end = "0.05 s"\n', ""),
@@ -199,7 +200,7 @@ CASES = [
            ("simulation.max_steps", "expected an integer")),
           ("max_steps-inf", 'simulation.max_steps="inf"', ("simulation.max_steps", '"inf"')),
           ("output_dt-denormal", "simulation.output_dt=5e-324 s",
-           ("simulation.output_dt", "samples", "at most 50,000,000")),
+           ("simulation.output_dt", "samples", f"at most {limits.MAX_OUTPUT_SAMPLES:,}")),
           ("output_dt-1e-300", "simulation.output_dt=1e-300 s",
            ("simulation.output_dt", "bytes")),
           ("t_end-denormal", "simulation.t_end=5e-324 s", ("simulation.t_end", ">= 1e-06 s")),
@@ -209,7 +210,8 @@ CASES = [
            ("command.frequency", "solver steps", "max_steps = 2,000,000")),
           ("frequency-1e300", "command.frequency=1e300 Hz", ("command.frequency", "1e+299")),
           ("rtol-1e-300", "simulation.rtol=1e-300", ("simulation.rtol", ">= 1e-13")),
-          ("atol-1e300", "simulation.atol=1e300", ("simulation.atol", "<= 0.1")),
+          ("atol-1e300", "simulation.atol=1e300",
+           ("simulation.atol", f"<= {limits.ATOL_MAX:g}")),
       ]],
     # no traceback ever, whatever the size or nesting of the input
     Case("deep-arrays", toml=add("[drive.supply]\nps = " + "[" * 1000 + "]" * 1000),

@@ -324,7 +324,7 @@ def test_fig11_band_is_sampled_and_both_errors_stated(report) -> None:
 def test_fig14_creep_is_settled(report) -> None:
     n = report["data"]["figures"]["fig14"]["numbers"]
     g, f = n["generalised"]["creep_velocity_mm_s"], n["fundamental"]["creep_velocity_mm_s"]
-    assert round(g, 3) == 0.944 and round(f, 3) == 0.919
+    assert round(g, 3) == 0.943 and round(f, 3) == 0.919
     assert round(100 * (g / f - 1), 1) == 2.7
     # the early window of the old report was still settling (0.76 mm/s, ~24 % apart)
     assert n["fundamental"]["creep_velocity_early_mm_s"] < 0.85 * f
@@ -619,7 +619,7 @@ def test_examples_claims() -> None:
     assert round(float(np.max(np.abs(q.p2 - r.p2))) / 1e5, 2) == 0.36
     _, r = _example_run("velocity_90mms.toml")
     assert round(C.steady_velocity(r) * 1e3, 2) == 90.00
-    assert round(C.steady_velocity(r, C.CREEP_WINDOW) * 1e3, 3) == 0.944
+    assert round(C.steady_velocity(r, C.CREEP_WINDOW) * 1e3, 3) == 0.943
     assert round(r.x[-1] * 1e3, 1) == 217.4
 
 

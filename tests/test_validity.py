@@ -97,20 +97,29 @@ def test_initial_state_that_cannot_hold_the_load_is_named():
 
 
 # --------------------------------------------------------------- piston outside the stroke
-@pytest.mark.parametrize("model", ["generalised", "fundamental"])
-def test_a_soft_end_stop_lets_the_piston_leave_the_stroke_and_it_is_said(model):
-    # issue reproducer (with a stop of 1 kN/m instead of none): a 10 V step drives the piston
-    # far past the 250 mm stroke, the rod-side volume V02 + A2·(L − x) goes negative at
-    # x = L + V02/A2 = 336 mm
-    drive = DRIVE.replace(**{"cylinder.endstop_stiffness": 1e3})
-    r, notes = _run(drive, c.step(10.0), 2.0, model=model, output_dt=1e-3)
-    assert r.x.max() > 0.25 + drive.cylinder.v02 / drive.cylinder.a2
-    assert any(n.startswith("end stop hit: 1 contact with the rod end") for n in notes)
+def test_a_stop_too_soft_for_the_dead_volume_is_refused():
+    # issue reproducer (endstop_stiffness = 0, then a 1 kN/m stop): a 10 V step drove the
+    # piston so far past the stroke that V02 + A2·(L − x) went negative. Such a stop cannot
+    # hold the supply force within the dead volume, so the drive is refused up front
+    # (params: dead volume > Ps·A1·A2/k), naming the stiffness
+    from hydrodrive.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="endstop_stiffness"):
+        DRIVE.replace(**{"cylinder.endstop_stiffness": 1e3})
+
+
+def test_a_piston_beyond_the_volume_is_said():
+    # the check itself, on a trajectory that leaves the stroke so far that the rod-side
+    # volume would be negative (x > L + V02/A2 = 336 mm)
+    cyl = DRIVE.cylinder
+    t = np.linspace(0.0, 1.0, 5)
+    x = np.array([0.1, 0.2, 0.3, 0.25 + 1.2 * cyl.v02 / cyl.a2, 0.2])
+    cols = {"x": x, "v": np.zeros(5), "p1": np.full(5, 10e5), "p2": np.full(5, 10e5)}
+    notes, found = validity.check("fundamental", t, cols, DRIVE)
     vol = [n for n in notes if "chamber volume would be negative" in n]
     assert len(vol) == 1 and "rod-side V2" in vol[0] and "endstop_stiffness" in vol[0]
-    (contact,) = r.meta["contacts"]
-    assert contact["end"] == "rod" and contact["max_penetration"] == pytest.approx(
-        r.x.max() - 0.25)
+    (contact,) = found
+    assert contact.end == "rod" and contact.max_penetration == pytest.approx(x.max() - 0.25)
 
 
 # ------------------------------------------------------------------- contacts (item 2)

@@ -587,12 +587,8 @@ def test_docs_signal_tables_are_generated_from_the_table():
         "docs/commands.md packed kinds table is stale; paste kinds.markdown()[1], indented")
 
 
-# the scenario schema is still written by hand; until it is generated from kinds.describe(),
-# this checks that it agrees with the table. Known difference: scenario files reject t0 < 0,
-# the Python factories accept any finite t0 (a step or ramp that started before t = 0).
-SCHEMA_ONLY_BOUNDS = {("step", "t0"): 0.0, ("ramp", "t0"): 0.0}
-
-
+# the scenario schema is generated from kinds.describe(); this checks that it agrees with the
+# table, bound for bound (scenario files and the Python factories accept the same values)
 @pytest.mark.parametrize("unit", ["V", "m", "m/s", "N"])
 def test_scenario_schema_agrees_with_the_table(unit):
     from hydrodrive.scenario import schema
@@ -611,8 +607,7 @@ def test_scenario_schema_agrees_with_the_table(unit):
             assert (p.default is None) == fields[p.name].is_required(), (kind.name, p.name)
             assert p.default is None or default == p.default, (kind.name, p.name)
             assert check.gt == p.gt, (kind.name, p.name)
-            assert check.ge == SCHEMA_ONLY_BOUNDS.get((kind.name, p.name), p.ge), (kind.name,
-                                                                                   p.name)
+            assert check.ge == p.ge, (kind.name, p.name)
 
 
 def test_building_checking_and_evaluating_signals_never_import_numba():

@@ -267,6 +267,30 @@ def test_signal_types(table, expected) -> None:
     assert s.command == expected
 
 
+@pytest.mark.parametrize("kind", ["step", "ramp"])
+def test_signal_t0_before_zero_is_accepted_as_by_the_factories(kind) -> None:
+    """A ramp (or step) already under way at t = 0: the file and the factory agree."""
+    key = "level" if kind == "step" else "slope"
+    unit = "V" if kind == "step" else "V/s"
+    s = scen(f'[command]\ntype = "{kind}"\n{key} = "2 {unit}"\nt0 = "-100 ms"\n' + SIM)
+    assert s.command == getattr(c, kind)(2.0, -0.1)
+    with pytest.raises(ScenarioError) as info:
+        scen(f'[command]\ntype = "{kind}"\n{key} = "2 {unit}"\nt0 = "-1e400 s"\n' + SIM)
+    [(path, value, allowed)] = info.value.problems
+    assert (path, value) == ("command.t0", "-1e400 s")
+    assert "finite" in allowed
+
+
+def test_min_steps_counts_the_switches_from_the_signal_table() -> None:
+    """One restart per jump of the table's ``jump_every`` grid, four steps per smooth period."""
+    from hydrodrive.scenario.build import min_steps
+
+    assert min_steps(c.square(1.0, 2.0), 10.0) == 1.0 + 10.0 * 2.0 / 0.5
+    assert min_steps(c.sawtooth(1.0, 2.0), 10.0) == 1.0 + 10.0 * 2.0 / 1.0
+    assert min_steps(c.sine(1.0, 2.0) + c.step(1.0), 10.0) == 1.0 + 4.0 * 10.0 * 2.0 + 1.0
+    assert min_steps(c.table([0.0, 1.0, 2.0], [0.0, 1.0, 0.0]), 10.0) == 1.0 + 3.0
+
+
 def test_sum_of_terms() -> None:
     s = scen('[command]\ntype = "sum"\n[[command.terms]]\ntype = "step"\nlevel = "1 V"\n'
              '[[command.terms]]\ntype = "sine"\namplitude = "0.5 V"\nfrequency = "2 Hz"\n'

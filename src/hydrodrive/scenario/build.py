@@ -156,16 +156,10 @@ def signal(model: Any, ctx: Context, loc: str) -> Any:
             return total
         if kind == "table":
             return _table(model, ctx, loc)
-        if kind == "step":
-            return c.step(model.level, model.t0)
-        if kind == "constant":
-            return c.constant(model.level)
-        if kind == "ramp":
-            return c.ramp(model.slope, model.t0)
-        if kind == "sine":
-            return c.sine(model.amplitude, model.frequency, model.offset, model.phase)
-        factory = {"square": c.square, "sawtooth": c.sawtooth, "triangle": c.triangle}[kind]
-        return factory(model.amplitude, model.frequency, model.offset)
+        # every other kind: its factory, called with the model's fields (the kind's
+        # parameters, hydrodrive.commands.kinds)
+        factory = getattr(c, kind)
+        return factory(**{k: getattr(model, k) for k in type(model).model_fields if k != "type"})
     except ParameterError as exc:
         key = str(exc.field).split(".", 1)[-1]
         ctx.add(f"{loc}.{key}", exc.allowed, exc.value)
@@ -296,12 +290,14 @@ def min_steps(command: Any, t_end: float) -> float:
         return 1.0
     total = 1.0
     for _, leaf in sig._leaves():
+        kind = getattr(leaf, "_kind", None)  # its row of the signal table (commands.kinds)
         freq = getattr(leaf, "frequency", None)
-        every = getattr(leaf, "_jump_every", None)
-        if isinstance(leaf, c.Table):
+        if kind is None:
+            total += 1.0
+        elif kind.knots:
             total += float(leaf.t.size)
-        elif freq is not None and every is not None:
-            total += t_end * freq / every
+        elif freq is not None and kind.jump_every:
+            total += t_end * freq / kind.jump_every
         elif freq is not None:
             total += _STEP_FLOOR_SINE * t_end * freq
         else:

@@ -31,6 +31,8 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from hydrodrive.commands.kinds import LEVEL, RATE
+from hydrodrive.commands.kinds import describe as describe_kinds
 from hydrodrive.limits import ATOL_MAX, RTOL_MAX, RTOL_MIN
 from hydrodrive.scenario.units import KINDS, _Bad, _convert, check_unit, describe_unit
 
@@ -40,7 +42,7 @@ X_FACTORS = ("exact", "quartic", "quartic-exact", "numerical")
 SOLVERS = ("auto", "rk45", "rosenbrock", "scipy")
 SCIPY_METHODS = ("LSODA", "Radau", "BDF", "RK45", "DOP853")
 COMPONENTS = ("valve", "ports", "fluid", "cylinder", "load", "supply")
-OPEN_LOOP_TYPES = ("step", "square", "sawtooth", "triangle", "sine", "ramp", "constant", "table")
+OPEN_LOOP_TYPES = tuple(kind["name"] for kind in describe_kinds())
 CONTROL_TYPES = ("position_control", "velocity_control")
 COMMAND_TYPES = (*OPEN_LOOP_TYPES, "sum", *CONTROL_TYPES)
 #: unit of a signal's level -> unit of its rate (a ramp's slope)
@@ -283,72 +285,53 @@ class Strict(BaseModel):
 
 
 # ------------------------------------------------------------------------------- signals
+#: the keys of a table signal read from a CSV file instead of the inline knots ``t``,
+#: ``values`` (docs/scenarios.md, "[command]"): name -> (annotation, default)
+TABLE_FILE_KEYS: dict[str, tuple[Any, Any]] = {
+    "csv": (Text, None),
+    "time_column": (Text, "t"),
+    "value_column": (Text, None),
+    "time_unit": (Text, None),
+    "value_unit": (Text, None),
+}
+
+
+def _param_field(param: dict[str, Any], units: dict[str, str]) -> tuple[Any, Any]:
+    """``(annotation, default)`` of one parameter of :func:`hydrodrive.commands.kinds.describe`.
+
+    `units` maps the placeholders "level" and "level/s" to SI units. An array parameter (the
+    table's knots) is optional: a table gives either the knots or a CSV file
+    (:func:`hydrodrive.scenario.build.signal` says which is missing).
+    """
+    unit = units.get(param["unit"], param["unit"])
+    if param["array"]:
+        return QArray(unit), None
+    default = ... if param["default"] is None else param["default"]
+    return Q(unit, gt=param["gt"], ge=param["ge"]), default
+
+
 def _signal_models(unit: str) -> dict[str, type[Strict]]:
-    """One model per primitive signal type whose levels are in `unit` (V, m, m/s, N)."""
-    rate = RATE_UNITS[unit]
+    """One model per primitive signal type whose levels are in `unit` (V, m, m/s, N).
 
-    class Step(Strict):
-        """``level`` from ``t0`` on, 0 before."""
+    Made from the signal table (:func:`hydrodrive.commands.kinds.describe`): the fields are the
+    kind's parameters, with their units, bounds and defaults; the table kind has the keys of a
+    CSV file too (:data:`TABLE_FILE_KEYS`).
+    """
+    from pydantic import create_model
 
-        type: Literal["step"]
-        level: Q(unit)
-        t0: Q("s", ge=0.0) = 0.0
-
-    class Square(Strict):
-        """``offset ± amplitude``, switching every half period."""
-
-        type: Literal["square"]
-        amplitude: Q(unit)
-        frequency: Q("Hz", gt=0.0)
-        offset: Q(unit) = 0.0
-
-    class Sawtooth(Strict):
-        type: Literal["sawtooth"]
-        amplitude: Q(unit)
-        frequency: Q("Hz", gt=0.0)
-        offset: Q(unit) = 0.0
-
-    class Triangle(Strict):
-        type: Literal["triangle"]
-        amplitude: Q(unit)
-        frequency: Q("Hz", gt=0.0)
-        offset: Q(unit) = 0.0
-
-    class Sine(Strict):
-        type: Literal["sine"]
-        amplitude: Q(unit)
-        frequency: Q("Hz", gt=0.0)
-        offset: Q(unit) = 0.0
-        phase: Q("rad") = 0.0
-
-    class Ramp(Strict):
-        type: Literal["ramp"]
-        slope: Q(rate)
-        t0: Q("s", ge=0.0) = 0.0
-
-    class Constant(Strict):
-        type: Literal["constant"]
-        level: Q(unit)
-
-    class Table(Strict):
-        """Inline knots (``t``, ``values``) or a CSV file (``csv``, columns, units)."""
-
-        type: Literal["table"]
-        t: QArray("s") = None
-        values: QArray(unit) = None
-        csv: Text = None
-        time_column: Text = "t"
-        value_column: Text = None
-        time_unit: Text = None
-        value_unit: Text = None
-
-    models = {
-        "step": Step, "square": Square, "sawtooth": Sawtooth, "triangle": Triangle,
-        "sine": Sine, "ramp": Ramp, "constant": Constant, "table": Table,
-    }
-    for tag, cls in models.items():
-        cls.unit = unit  # type: ignore[attr-defined]
-        cls._what = f'key for type = "{tag}"'
+    units = {LEVEL: unit, RATE: RATE_UNITS[unit]}
+    models: dict[str, type[Strict]] = {}
+    for kind in describe_kinds():
+        name = kind["name"]
+        fields = {p["name"]: _param_field(p, units) for p in kind["params"]}
+        if name == "table":
+            fields.update(TABLE_FILE_KEYS)
+        model = create_model(f"{name.capitalize()}Signal", __base__=Strict,
+                             __doc__=kind["doc"].replace("`", "``"),
+                             type=(Literal[name], ...), **fields)
+        model.unit = unit  # type: ignore[attr-defined]
+        model._what = f'key for type = "{name}"'
+        models[name] = model
     return models
 
 

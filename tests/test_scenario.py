@@ -291,6 +291,16 @@ def test_min_steps_counts_the_switches_from_the_signal_table() -> None:
     assert min_steps(c.table([0.0, 1.0, 2.0], [0.0, 1.0, 0.0]), 10.0) == 1.0 + 3.0
 
 
+def test_docs_signal_types_table_is_generated_from_the_signal_table() -> None:
+    from hydrodrive.scenario.schema import signal_table_markdown
+
+    text = (Path(__file__).parents[1] / "docs" / "scenarios.md").read_text(encoding="utf-8")
+    a = text.index("-->", text.index("<!-- begin signal types")) + 3
+    b = text.index("<!-- end signal types", a)
+    assert text[a:b].strip() == signal_table_markdown().strip(), (
+        "docs/scenarios.md signal types table is stale; paste schema.signal_table_markdown()")
+
+
 def test_sum_of_terms() -> None:
     s = scen('[command]\ntype = "sum"\n[[command.terms]]\ntype = "step"\nlevel = "1 V"\n'
              '[[command.terms]]\ntype = "sine"\namplitude = "0.5 V"\nfrequency = "2 Hz"\n'

@@ -335,6 +335,38 @@ def _signal_models(unit: str) -> dict[str, type[Strict]]:
     return models
 
 
+def signal_table_markdown() -> str:
+    """The table of signal types of docs/scenarios.md, from the signal table (open loop: V).
+
+    Returns
+    -------
+    str
+        A Markdown table, one row per kind: its keys (default, lower bound) and their units.
+
+    Examples
+    --------
+    >>> print(signal_table_markdown().splitlines()[4])
+    | `square` | `amplitude`, `frequency` (> 0), `offset` (0) | V, Hz, V |
+    """
+    units = {LEVEL: "V", RATE: RATE_UNITS["V"]}
+    rows = ["| type | keys (default) | units |", "|---|---|---|"]
+    for kind in describe_kinds():
+        keys, kunits = [], []
+        for p in kind["params"]:
+            notes = [f"{p['default']:g}"] if p["default"] is not None else []
+            notes += [f"> {p['gt']:g}"] if p["gt"] is not None else []
+            notes += [f">= {p['ge']:g}"] if p["ge"] is not None else []
+            keys.append(f"`{p['name']}`" + (f" ({', '.join(notes)})" if notes else ""))
+            kunits.append(units.get(p["unit"], p["unit"]))
+        text = ", ".join(keys)
+        if kind["name"] == "table":
+            text = f"{text} (inline arrays) **or** " + ", ".join(
+                f"`{k}`" + ("" if d is None else f' ("{d}")')
+                for k, (_, d) in TABLE_FILE_KEYS.items())
+        rows.append(f"| `{kind['name']}` | {text} | {', '.join(kunits)} |")
+    return "\n".join(rows) + "\n"
+
+
 #: most terms of one sum [-] (each is a primitive signal evaluated at every step)
 MAX_TERMS = 256
 

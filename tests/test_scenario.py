@@ -301,6 +301,23 @@ def test_docs_signal_types_table_is_generated_from_the_signal_table() -> None:
         "docs/scenarios.md signal types table is stale; paste schema.signal_table_markdown()")
 
 
+@pytest.mark.parametrize(("mode", "units"), [("position", ("m", "V/m", "V/(m*s)")),
+                                           ("velocity", ("m/s", "V/(m/s)", "V/m"))])
+def test_controller_models_take_the_controllers_units_and_defaults(mode, units) -> None:
+    from hydrodrive.scenario import schema
+
+    model = schema.PositionControl if mode == "position" else schema.VelocityControl
+    fields = model.model_fields
+    assert [fields[k].metadata[0].func.unit for k in ("kp", "ki", "u_max", "u_min")] == [
+        units[1], units[2], "V", "V"]
+    assert fields["kp"].is_required() and fields["reference"].is_required()
+    built = scen(f'[command]\ntype = "{mode}_control"\nreference = "1 {units[0]}"\n'
+                 f'kp = "2 {units[1]}"\n' + SIM).command
+    assert built == getattr(c, f"{mode}_control")(1.0, 2.0)
+    assert (fields["ki"].default, fields["u_max"].default, fields["u_min"].default) == (
+        built.ki, built.u_max, None)
+
+
 def test_sum_of_terms() -> None:
     s = scen('[command]\ntype = "sum"\n[[command.terms]]\ntype = "step"\nlevel = "1 V"\n'
              '[[command.terms]]\ntype = "sine"\namplitude = "0.5 V"\nfrequency = "2 Hz"\n'

@@ -416,28 +416,34 @@ def signal_or_value(unit: str) -> Any:
 
 
 # ---------------------------------------------------------------------------- controllers
-class PositionControl(Strict):
-    """Closed-loop position control: ``[command.reference]`` in metres."""
+def _controller_model(mode: str) -> type[Strict]:
+    """The ``[command]`` model of ``type = "<mode>_control"``: a :func:`signal_or_value`
+    reference and the gains and limits of :class:`hydrodrive.commands.Controller`, in the
+    controller's units (reference [m] or [m/s], kp, ki) and with its defaults."""
+    from pydantic import create_model
 
-    _what: ClassVar[str] = 'key for type = "position_control"'
-    type: Literal["position_control"]
-    reference: signal_or_value("m")
-    kp: Q("V/m", ge=0.0)
-    ki: Q("V/(m*s)", ge=0.0) = 0.0
-    u_max: Q("V") = 10.0
-    u_min: Q("V") = None
+    from hydrodrive.commands import Controller
+    from hydrodrive.commands.control import _UNITS
+
+    ref_unit, kp_unit, ki_unit = _UNITS[mode]
+    default = {f.name: f.default for f in dataclasses.fields(Controller)}
+    name = f"{mode}_control"
+    model = create_model(
+        f"{mode.capitalize()}Control", __base__=Strict,
+        __doc__=f"Closed-loop {mode} control: ``[command.reference]`` in {ref_unit}.",
+        type=(Literal[name], ...),
+        reference=(signal_or_value(ref_unit), ...),
+        kp=(Q(kp_unit, ge=0.0), ...),
+        ki=(Q(ki_unit, ge=0.0), default["ki"]),
+        u_max=(Q("V"), default["u_max"]),
+        u_min=(Q("V"), default["u_min"]),
+    )
+    model._what = f'key for type = "{name}"'
+    return model
 
 
-class VelocityControl(Strict):
-    """Closed-loop velocity control: ``[command.reference]`` in m/s."""
-
-    _what: ClassVar[str] = 'key for type = "velocity_control"'
-    type: Literal["velocity_control"]
-    reference: signal_or_value("m/s")
-    kp: Q("V/(m/s)", ge=0.0)
-    ki: Q("V/m", ge=0.0) = 0.0
-    u_max: Q("V") = 10.0
-    u_min: Q("V") = None
+PositionControl = _controller_model("position")
+VelocityControl = _controller_model("velocity")
 
 
 Command = _union([*signal_types("V").values(), PositionControl, VelocityControl])

@@ -290,14 +290,13 @@ def min_steps(command: Any, t_end: float) -> float:
         return 1.0
     total = 1.0
     for _, leaf in sig._leaves():
-        kind = getattr(leaf, "_kind", None)  # its row of the signal table (commands.kinds)
         freq = getattr(leaf, "frequency", None)
-        if kind is None:
-            total += 1.0
-        elif kind.knots:
+        kind = getattr(leaf, "_kind", None)  # the signal table's row (commands/kinds.py)
+        every = kind.jump_every if kind is not None and kind.jump_every > 0 else None
+        if isinstance(leaf, c.Table):
             total += float(leaf.t.size)
-        elif freq is not None and kind.jump_every:
-            total += t_end * freq / kind.jump_every
+        elif freq is not None and every is not None:
+            total += t_end * freq / every
         elif freq is not None:
             total += _STEP_FLOOR_SINE * t_end * freq
         else:

@@ -21,8 +21,6 @@ import numpy as np
 import pytest
 
 import hydrodrive as hd
-from hydrodrive.models import layout as L
-from hydrodrive.models.rhs import outputs_many, rhs
 from hydrodrive.models.system import build
 from hydrodrive.physics.fluid import bulk_modulus
 from hydrodrive.reproduce import cases
@@ -198,25 +196,27 @@ def test_chamber_equations_pointwise_from_the_rhs():
     system = build(BASE, hd.commands.sine(6.0, 3.0), model="fundamental")
     cyl, fl = BASE.cylinder, BASE.fluid
     for _ in range(300):
-        y = np.zeros(L.N_STATES)
-        y[L.S_XS] = rng.uniform(-2.5e-4, 2.5e-4)
-        y[L.S_X] = rng.uniform(0.0, cyl.stroke)
-        y[L.S_V] = rng.uniform(-0.3, 0.3)
-        y[L.S_PA], y[L.S_PB] = rng.uniform(-0.9e5, 80e5, 2)
+        ixs, ix, iv = (system.state_index(*k) for k in
+                       (("lag", "xs"), ("load", "x"), ("load", "v")))
+        ip1, ip2 = system.state_index("chambers", "p1"), system.state_index("chambers", "p2")
+        y = np.zeros(system.n_states)
+        y[ixs] = rng.uniform(-2.5e-4, 2.5e-4)
+        y[ix] = rng.uniform(0.0, cyl.stroke)
+        y[iv] = rng.uniform(-0.3, 0.3)
+        y[ip1], y[ip2] = rng.uniform(-0.9e5, 80e5, 2)
         t = rng.uniform(0, 1)
-        dy = np.empty(L.N_STATES)
-        rhs(t, t, y, *system.args, dy)
-        out = outputs_many(np.array([t]), np.array([t]), y[None, :], system.P, system.IP,
-                           system.terms, system.table, system.ctrl)[0]
-        q1, q2 = out[L.O_Q1], out[L.O_Q2]
-        v1 = cyl.v01 + cyl.a1 * y[L.S_X]
-        v2 = cyl.v02 + cyl.a2 * (cyl.stroke - y[L.S_X])
-        b1 = bulk_modulus(y[L.S_PA], fl.bulk, fl.air_fraction, fl.p_cav)
-        b2 = bulk_modulus(y[L.S_PB], fl.bulk, fl.air_fraction, fl.p_cav)
-        scale = abs(q1) + abs(q2) + cyl.a1 * abs(y[L.S_V])
-        assert v1 / b1 * dy[L.S_PA] == pytest.approx(q1 - cyl.a1 * y[L.S_V], abs=1e-12 * scale)
-        assert v2 / b2 * dy[L.S_PB] == pytest.approx(cyl.a2 * y[L.S_V] - q2, abs=1e-12 * scale)
-        assert dy[L.S_X] == y[L.S_V]
+        dy = np.empty(system.n_states)
+        system.rhs(t, t, y, system.args, dy)
+        out = system.outputs_many(np.array([t]), np.array([t]), y[None, :])[0]
+        q1, q2 = out[system.outputs.index("q1")], out[system.outputs.index("q2")]
+        v1 = cyl.v01 + cyl.a1 * y[ix]
+        v2 = cyl.v02 + cyl.a2 * (cyl.stroke - y[ix])
+        b1 = bulk_modulus(y[ip1], fl.bulk, fl.air_fraction, fl.p_cav)
+        b2 = bulk_modulus(y[ip2], fl.bulk, fl.air_fraction, fl.p_cav)
+        scale = abs(q1) + abs(q2) + cyl.a1 * abs(y[iv])
+        assert v1 / b1 * dy[ip1] == pytest.approx(q1 - cyl.a1 * y[iv], abs=1e-12 * scale)
+        assert v2 / b2 * dy[ip2] == pytest.approx(cyl.a2 * y[iv] - q2, abs=1e-12 * scale)
+        assert dy[ix] == y[iv]
 
 
 # ------------------------------------------------------------------------ end stops (7)
@@ -255,3 +255,29 @@ def test_end_stops_hold_the_piston(model, direction):
     print(f"\n{model} {'extend' if direction > 0 else 'retract'}: impact {v_imp * 1e3:.1f} mm/s, "
           f"max penetration {pen.max() * 1e6:.2f} µm (bound {bound * 1e6:.1f}), final "
           f"{pen[-1] * 1e6:.4f} µm (static {static * 1e6:.4f} µm)")
+
+
+# ------------------------------------------------------- item: nu and the nuclei are used
+def test_nu_changes_the_run_when_the_transition_is_from_reynolds():
+    base = BASE.replace(**{"fluid.p_transition": None})
+    cmd = hd.commands.sine(0.5, 2.0)  # inside the underlap: small openings, laminar matters
+    a = hd.simulate(base, cmd, 0.2, model="fundamental")
+    b = hd.simulate(base.replace(**{"fluid.nu": 4 * base.fluid.nu}), cmd, 0.2,
+                    model="fundamental")
+    assert abs(a.x[-1] - b.x[-1]) > 1e-6
+
+
+def test_no_nuclei_makes_the_bulk_modulus_constant_in_the_rhs():
+    drive = BASE.replace(**{"fluid.nuclei_fraction": 0.0})
+    system = build(drive, hd.commands.sine(6.0, 3.0), model="fundamental")
+    cyl = drive.cylinder
+    ix, iv = system.state_index("load", "x"), system.state_index("load", "v")
+    ip1 = system.state_index("chambers", "p1")
+    y = system.initial_state()
+    y[ip1] = 1e5  # 1 bar gauge: the default nuclei would soften B by ~5 %
+    dy = np.empty(system.n_states)
+    system.rhs(0.1, 0.1, y, system.args, dy)
+    q1 = system.outputs_many(np.array([0.1]), np.array([0.1]), y[None, :])[0][
+        system.outputs.index("q1")]
+    v1 = cyl.v01 + cyl.a1 * y[ix]
+    assert v1 / drive.fluid.bulk * dy[ip1] == pytest.approx(q1 - cyl.a1 * y[iv], rel=1e-12)

@@ -1,4 +1,5 @@
-"""The generalised (Leaney) actuator: one pressure state PLE (SPEC §3; paper eqs 16-26).
+"""The generalised (Leaney) actuator: one pressure state PLE (paper eqs 16-26;
+docs/models.md, "The two models").
 
 Pressures are measured from tank (the paper's eqs 17-22 take PT = 0): ``ps`` here is
 Ps − PT and the returned chamber pressures are relative to PT.
@@ -8,7 +9,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from hydrodrive.physics.orifice import orifice_flow
+from hydrodrive.physics.orifice import orifice_flow, transition_pressure
 
 
 @njit(cache=True, error_model="numpy")
@@ -37,7 +38,8 @@ def chamber_pressures(ple: float, x: float, gamma: float, ps: float) -> tuple[fl
 
 @njit(cache=True, error_model="numpy")
 def load_flow(
-    av1: float, av2: float, p2: float, gamma: float, ps: float, cd: float, rho: float, p_tr: float
+    av1: float, av2: float, p2: float, gamma: float, ps: float, cd: float, rho: float,
+    p_tr: float, k_re: float = 0.0,
 ) -> float:
     """Effective load flow QLE [m^3/s] (eq 26).
 
@@ -57,8 +59,15 @@ def load_flow(
         Supply pressure above tank [Pa].
     cd, rho, p_tr : float
         Discharge coefficient [-], density [kg/m^3], laminar transition pressure [Pa].
+    k_re : float
+        Reynolds-number transition coefficient [Pa·m^4] (physics/orifice.py
+        ``transition_pressure``); 0: the fixed ``p_tr``.
     """
-    q2 = orifice_flow(av1, p2, cd, rho, p_tr) - orifice_flow(av2, ps - p2, cd, rho, p_tr)
+    if k_re == 0.0:
+        q2 = orifice_flow(av1, p2, cd, rho, p_tr) - orifice_flow(av2, ps - p2, cd, rho, p_tr)
+        return 0.5 * (1.0 + gamma) * q2
+    q2 = (orifice_flow(av1, p2, cd, rho, transition_pressure(av1, p_tr, k_re))
+          - orifice_flow(av2, ps - p2, cd, rho, transition_pressure(av2, p_tr, k_re)))
     return 0.5 * (1.0 + gamma) * q2
 
 
@@ -75,7 +84,7 @@ def ple_rhs(
     ps: float,
     dxdt: float,
 ) -> float:
-    """dPLE/dt [Pa/s] (eqs 23-24, with the optional X-rate term of SPEC §3).
+    """dPLE/dt [Pa/s] (eqs 23-24, with the optional X-rate term of docs/models.md).
 
     With one bulk modulus B and ``dxdt = 0`` this is eq 23, dPLE/dt = 4B/VTE·(QLE − AE·v)
     with VTE = (1+γ)(γ²V1 + V2)/(1+γ³) (eq 24). Chamber volumes are weighted by their own

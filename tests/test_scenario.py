@@ -487,8 +487,8 @@ def test_bare_number_for_a_dimensional_key_is_refused() -> None:
     msg = str(info.value)
     assert 'drive.supply.ps = 210: a bare number needs a unit' in msg and '"210 Pa"' in msg
     # zero and dimensionless keys may be bare
-    s = scen("[drive.cylinder]\nv01 = 0\n[drive.valve]\nzeta = 0.7\n" + STEP + SIM)
-    assert s.drive.cylinder.v01 == 0.0 and s.drive.valve.zeta == 0.7
+    s = scen("[drive.cylinder]\nleakage = 0\n[drive.valve]\nzeta = 0.7\n" + STEP + SIM)
+    assert s.drive.cylinder.leakage == 0.0 and s.drive.valve.zeta == 0.7
 
 
 def test_drive_replace_accepts_a_quantity_string() -> None:

@@ -481,6 +481,32 @@ def test_csv_table_time_unit(tmp_path) -> None:
 
 
 # ------------------------------------------------------------- issue 9 item 4: units
+def test_every_drive_field_is_in_the_schema_with_its_unit_and_bounds() -> None:
+    """The [drive] schema is derived from params.field_specs(): no field missing or extra."""
+    from hydrodrive import params
+    from hydrodrive.scenario import schema
+
+    drive = schema.drive_model().model_fields
+    specs = params.field_specs()
+    in_schema = {f"{comp}.{name}" for comp in schema.COMPONENTS
+                 for name in drive[comp].annotation.model_fields}
+    assert in_schema == {spec["name"] for spec in specs}
+    for spec in specs:
+        comp, _, name = spec["name"].partition(".")
+        info = drive[comp].annotation.model_fields[name]
+        checks = [getattr(m, "func", None) for m in info.metadata]
+        units = {getattr(f, "unit", None) for f in checks} - {None}
+        if spec["name"] != "load.force":  # a number or a signal in N: a union
+            assert units == {spec["unit"]}, spec["name"]
+        assert info.json_schema_extra == {"unit": spec["unit"], "bounds": spec["bounds"]}
+        assert info.description == spec["doc"] and not info.is_required()
+    # the bounds are the Drive's: a value outside them is reported at its key, with the reason
+    with pytest.raises(ScenarioError) as info:
+        scen('[drive.fluid]\ncd = 1.5\n' + STEP + SIM)
+    [(path, value, allowed)] = info.value.problems
+    assert (path, value) == ("drive.fluid.cd", 1.5) and "must be <= 1" in allowed
+
+
 def test_bare_number_for_a_dimensional_key_is_refused() -> None:
     with pytest.raises(ScenarioError) as info:
         scen(STEP + SIM, overrides=["supply.ps=210"])

@@ -450,32 +450,42 @@ Command = _union([*signal_types("V").values(), PositionControl, VelocityControl]
 
 
 # ---------------------------------------------------------------------------------- drive
-def _drive_field(path: str, unit: str, default: Any) -> Any:
-    nullable = default is None
+def _drive_field(spec: dict[str, Any]) -> Any:
+    """The annotation of one Drive field, from its :func:`hydrodrive.params.field_specs` row.
+
+    The value is read in the field's unit; its bounds (numbers, or another field's name) and
+    description are carried as the field's JSON-schema metadata (``unit``, ``bounds``,
+    ``description``) and checked by the Drive itself, which has the other fields at hand and
+    gives the reason of each bound (:func:`hydrodrive.scenario.build.drive` reports its
+    messages at the key's path).
+    """
+    path, unit = spec["name"], spec["unit"]
     if path == "ports.laps":
-        return QArray("m", length=4, nullable=True)
-    if path == "load.force":
-        return signal_or_value("N")
-    return Q(unit, nullable=nullable)
+        annotation = QArray(unit, length=4, nullable=True)
+    elif path == "load.force":
+        annotation = signal_or_value(unit)
+    else:
+        annotation = Q(unit, nullable=spec["default"] is None)
+    meta = Field(description=spec["doc"],
+                 json_schema_extra={"unit": unit, "bounds": dict(spec["bounds"])})
+    return Annotated[annotation, meta]
 
 
 @functools.cache
 def drive_model() -> type[Strict]:
-    """The ``[drive]`` table: ``preset`` and one sub-table per component (from params.UNITS)."""
+    """The ``[drive]`` table: ``preset`` and one sub-table per component, one optional key
+    per Drive field (:func:`hydrodrive.params.field_specs`: unit, bounds, description)."""
     from pydantic import create_model
 
     from hydrodrive import params
 
+    fields: dict[str, dict[str, Any]] = {comp: {} for comp in COMPONENTS}
+    for spec in params.field_specs():
+        comp, _, name = spec["name"].partition(".")
+        fields[comp][name] = (_drive_field(spec), None)
     sections: dict[str, Any] = {}
     for comp in COMPONENTS:
-        cls = params._COMPONENTS[comp]
-        defaults = {f.name: f.default for f in dataclasses.fields(cls)}
-        fields: dict[str, Any] = {}
-        for path, unit in params.UNITS.items():
-            c, _, name = path.partition(".")
-            if c == comp:
-                fields[name] = (_drive_field(path, unit, defaults.get(name)), None)
-        model = create_model(f"{comp.capitalize()}Table", __base__=Strict, **fields)
+        model = create_model(f"{comp.capitalize()}Table", __base__=Strict, **fields[comp])
         model._what = f"{comp} field"
         sections[comp] = (model, None)
     model = create_model("DriveTable", __base__=Strict, preset=(Text, None), **sections)

@@ -507,6 +507,18 @@ def test_every_drive_field_is_in_the_schema_with_its_unit_and_bounds() -> None:
     assert (path, value) == ("drive.fluid.cd", 1.5) and "must be <= 1" in allowed
 
 
+def test_valve_stages_in_a_scenario() -> None:
+    s = scen('[drive.valve]\nstages = ["lag", "second-order"]\n' + STEP + SIM)
+    assert s.drive.valve.stages == ("lag", "second-order")
+    assert scen('[drive.valve]\nstages = "none"\n' + STEP + SIM).drive.valve.stages is None
+    with pytest.raises(ScenarioError) as info:
+        scen('[drive.valve]\nstages = ["lag", "lagg"]\n' + STEP + SIM)
+    [(path, value, allowed)] = info.value.problems
+    assert path == "drive.valve.stages" and "'second-order'" in allowed
+    with pytest.raises(ScenarioError, match="expected an array of names"):
+        scen('[drive.valve]\nstages = 2\n' + STEP + SIM)
+
+
 def test_bare_number_for_a_dimensional_key_is_refused() -> None:
     with pytest.raises(ScenarioError) as info:
         scen(STEP + SIM, overrides=["supply.ps=210"])

@@ -249,6 +249,22 @@ def _text(value: Any) -> str:
 Text = Annotated[Any, BeforeValidator(_text)]
 
 
+class _Names:
+    """Before-validator: an array of names (dimensionless, unit "-") -> tuple, or "none"."""
+
+    unit = "-"
+
+    def __call__(self, value: Any) -> tuple[str, ...] | None:
+        if isinstance(value, str) and value.strip().lower() == "none":
+            return None
+        if not (isinstance(value, list) and value and all(isinstance(v, str) for v in value)):
+            raise _fail('expected an array of names (e.g. ["lag", "second-order"]) or "none"')
+        return tuple(value)
+
+
+Names = Annotated[Any, BeforeValidator(_Names())]
+
+
 # ---------------------------------------------------------------------------------- base
 class Strict(BaseModel):
     """A table of the scenario file: frozen, unknown keys rejected with a "did you mean"."""
@@ -464,6 +480,8 @@ def _drive_field(spec: dict[str, Any]) -> Any:
         annotation = QArray(unit, length=4, nullable=True)
     elif path == "load.force":
         annotation = signal_or_value(unit)
+    elif path == "valve.stages":  # names, the Drive checks the chain
+        annotation = Names
     else:
         annotation = Q(unit, nullable=spec["default"] is None)
     meta = Field(description=spec["doc"],

@@ -519,6 +519,28 @@ def test_valve_stages_in_a_scenario() -> None:
         scen('[drive.valve]\nstages = 2\n' + STEP + SIM)
 
 
+def test_simulation_tolerances_are_those_of_simulate() -> None:
+    """check refuses the atol simulate() refuses (hydrodrive.limits), at the key."""
+    from hydrodrive.limits import ATOL_MIN
+
+    with pytest.raises(ScenarioError) as info:
+        scen(STEP + SIM + f"atol = {ATOL_MIN / 10}\n")
+    [(path, _, allowed)] = info.value.problems
+    assert path == "simulation.atol" and f">= {ATOL_MIN:g}" in allowed
+    assert scen(STEP + SIM + f"atol = {ATOL_MIN}\n").settings["atol"] == ATOL_MIN
+
+
+def test_output_refusal_counts_the_bytes_simulate_holds() -> None:
+    from hydrodrive.limits import BYTES_PER_SAMPLE, MAX_OUTPUT_SAMPLES
+    from hydrodrive.scenario.build import _bytes
+
+    with pytest.raises(ScenarioError) as info:
+        scen(STEP + SIM + 'output_dt = "1 ns"\n')
+    [(path, _, allowed)] = info.value.problems
+    assert path == "simulation.output_dt"
+    assert f"({_bytes(1e9 * BYTES_PER_SAMPLE)}); at most {MAX_OUTPUT_SAMPLES:,}" in allowed
+
+
 def test_bare_number_for_a_dimensional_key_is_refused() -> None:
     with pytest.raises(ScenarioError) as info:
         scen(STEP + SIM, overrides=["supply.ps=210"])

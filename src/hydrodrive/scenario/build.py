@@ -230,8 +230,6 @@ def settings(model: Any, ctx: Context) -> dict[str, Any]:
 
 
 # ----------------------------------------------------------------------------- feasibility
-#: bytes one output sample takes in a Result: t and 12 series, float64 [B]
-SAMPLE_BYTES = 13 * 8
 _STEP_FLOOR_SINE = 4.0  # fewest steps per period any solver takes on a smooth wave [-]
 
 
@@ -242,13 +240,14 @@ def feasibility(drive: Any, command: Any, t_end: float, out: dict[str, Any],
 
     - ``x0`` within the stroke [0, cylinder.stroke] [m];
     - the output a run would allocate: ``t_end / output_dt`` samples of
-      :data:`SAMPLE_BYTES` bytes each, at most :data:`hydrodrive.limits.MAX_OUTPUT_SAMPLES`;
+      :data:`hydrodrive.limits.BYTES_PER_SAMPLE` bytes each (what simulate() holds), at most
+      :data:`hydrodrive.limits.MAX_OUTPUT_SAMPLES`;
     - the work the command implies: every breakpoint (a switch of a square wave, a table
       knot) restarts the integrator (one step at least) and every period of a smooth wave
       takes at least four steps; more than ``max_steps`` is refused before any memory is
       allocated for the breakpoints.
     """
-    from hydrodrive.limits import MAX_OUTPUT_SAMPLES
+    from hydrodrive.limits import BYTES_PER_SAMPLE, MAX_OUTPUT_SAMPLES
 
     x0 = out.get("x0")
     stroke = drive.cylinder.stroke
@@ -259,9 +258,10 @@ def feasibility(drive: Any, command: Any, t_end: float, out: dict[str, Any],
     if dt is not None:
         n = t_end / dt + 1.0
         if not n <= MAX_OUTPUT_SAMPLES:
+            most = _bytes(MAX_OUTPUT_SAMPLES * BYTES_PER_SAMPLE)
             ctx.add("simulation.output_dt", f"t_end / output_dt = {t_end:g} s / {dt:g} s "
-                    f"would store {_count(n)} samples ({_bytes(n * SAMPLE_BYTES)}); at most "
-                    f"{MAX_OUTPUT_SAMPLES:,} samples ({_bytes(MAX_OUTPUT_SAMPLES * SAMPLE_BYTES)})"
+                    f"would store {_count(n)} samples ({_bytes(n * BYTES_PER_SAMPLE)}); at most "
+                    f"{MAX_OUTPUT_SAMPLES:,} samples ({most})"
                     ": raise output_dt or shorten t_end", dt)
     steps = min_steps(command, t_end)
     limit = out.get("max_steps")

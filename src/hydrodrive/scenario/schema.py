@@ -33,7 +33,7 @@ from pydantic_core import PydanticCustomError
 
 from hydrodrive.commands.kinds import LEVEL, RATE
 from hydrodrive.commands.kinds import describe as describe_kinds
-from hydrodrive.limits import ATOL_MAX, RTOL_MAX, RTOL_MIN
+from hydrodrive.limits import ATOL_MAX, ATOL_MIN, RTOL_MAX, RTOL_MIN
 from hydrodrive.scenario.units import KINDS, _Bad, _convert, check_unit, describe_unit
 
 # ------------------------------------------------------------------------------ constants
@@ -527,7 +527,7 @@ class Simulation(Strict):
     x_factor: Choice("x_factor method", X_FACTORS) = "exact"
     x_rate: Boolean = None
     rtol: Q("-", ge=RTOL_MIN, le=RTOL_MAX) = None
-    atol: Q("-", gt=0.0, le=ATOL_MAX) = None
+    atol: Q("-", ge=ATOL_MIN, le=ATOL_MAX) = None
     output_dt: Q("s", gt=0.0) = None
     x0: Q("m") = None
     solver: Choice("solver", SOLVERS) = None

@@ -267,6 +267,57 @@ def test_signal_types(table, expected) -> None:
     assert s.command == expected
 
 
+@pytest.mark.parametrize("kind", ["step", "ramp"])
+def test_signal_t0_before_zero_is_accepted_as_by_the_factories(kind) -> None:
+    """A ramp (or step) already under way at t = 0: the file and the factory agree."""
+    key = "level" if kind == "step" else "slope"
+    unit = "V" if kind == "step" else "V/s"
+    s = scen(f'[command]\ntype = "{kind}"\n{key} = "2 {unit}"\nt0 = "-100 ms"\n' + SIM)
+    assert s.command == getattr(c, kind)(2.0, -0.1)
+    with pytest.raises(ScenarioError) as info:
+        scen(f'[command]\ntype = "{kind}"\n{key} = "2 {unit}"\nt0 = "-1e400 s"\n' + SIM)
+    [(path, value, allowed)] = info.value.problems
+    assert (path, value) == ("command.t0", "-1e400 s")
+    assert "finite" in allowed
+
+
+def test_min_steps_counts_the_switches_from_the_signal_table() -> None:
+    """One restart per jump of the table's ``jump_every`` grid, four steps per smooth period."""
+    from hydrodrive.scenario.build import min_steps
+
+    assert min_steps(c.square(1.0, 2.0), 10.0) == 1.0 + 10.0 * 2.0 / 0.5
+    assert min_steps(c.sawtooth(1.0, 2.0), 10.0) == 1.0 + 10.0 * 2.0 / 1.0
+    assert min_steps(c.sine(1.0, 2.0) + c.step(1.0), 10.0) == 1.0 + 4.0 * 10.0 * 2.0 + 1.0
+    assert min_steps(c.table([0.0, 1.0, 2.0], [0.0, 1.0, 0.0]), 10.0) == 1.0 + 3.0
+
+
+def test_docs_signal_types_table_is_generated_from_the_signal_table() -> None:
+    from hydrodrive.scenario.schema import signal_table_markdown
+
+    text = (Path(__file__).parents[1] / "docs" / "scenarios.md").read_text(encoding="utf-8")
+    a = text.index("-->", text.index("<!-- begin signal types")) + 3
+    b = text.index("<!-- end signal types", a)
+    assert text[a:b].strip() == signal_table_markdown().strip(), (
+        "docs/scenarios.md signal types table is stale; paste schema.signal_table_markdown()")
+
+
+@pytest.mark.parametrize(("mode", "units"), [("position", ("m", "V/m", "V/(m*s)")),
+                                           ("velocity", ("m/s", "V/(m/s)", "V/m"))])
+def test_controller_models_take_the_controllers_units_and_defaults(mode, units) -> None:
+    from hydrodrive.scenario import schema
+
+    model = schema.PositionControl if mode == "position" else schema.VelocityControl
+    fields = model.model_fields
+    assert [fields[k].metadata[0].func.unit for k in ("kp", "ki", "u_max", "u_min")] == [
+        units[1], units[2], "V", "V"]
+    assert fields["kp"].is_required() and fields["reference"].is_required()
+    built = scen(f'[command]\ntype = "{mode}_control"\nreference = "1 {units[0]}"\n'
+                 f'kp = "2 {units[1]}"\n' + SIM).command
+    assert built == getattr(c, f"{mode}_control")(1.0, 2.0)
+    assert (fields["ki"].default, fields["u_max"].default, fields["u_min"].default) == (
+        built.ki, built.u_max, None)
+
+
 def test_sum_of_terms() -> None:
     s = scen('[command]\ntype = "sum"\n[[command.terms]]\ntype = "step"\nlevel = "1 V"\n'
              '[[command.terms]]\ntype = "sine"\namplitude = "0.5 V"\nfrequency = "2 Hz"\n'
@@ -427,6 +478,66 @@ def test_csv_table_time_unit(tmp_path) -> None:
         table_from_csv(f, time_unit="fortnight")
     with pytest.raises(ParameterError, match="not a regular file"):
         table_from_csv("/dev/zero")
+
+
+def test_every_drive_field_is_in_the_schema_with_its_unit_and_bounds() -> None:
+    """The [drive] schema is derived from params.field_specs(): no field missing or extra."""
+    from hydrodrive import params
+    from hydrodrive.scenario import schema
+
+    drive = schema.drive_model().model_fields
+    specs = params.field_specs()
+    in_schema = {f"{comp}.{name}" for comp in schema.COMPONENTS
+                 for name in drive[comp].annotation.model_fields}
+    assert in_schema == {spec["name"] for spec in specs}
+    for spec in specs:
+        comp, _, name = spec["name"].partition(".")
+        info = drive[comp].annotation.model_fields[name]
+        checks = [getattr(m, "func", None) for m in info.metadata]
+        units = {getattr(f, "unit", None) for f in checks} - {None}
+        if spec["name"] != "load.force":  # a number or a signal in N: a union
+            assert units == {spec["unit"]}, spec["name"]
+        assert info.json_schema_extra == {"unit": spec["unit"], "bounds": spec["bounds"]}
+        assert info.description == spec["doc"] and not info.is_required()
+    # the bounds are the Drive's: a value outside them is reported at its key, with the reason
+    with pytest.raises(ScenarioError) as info:
+        scen('[drive.fluid]\ncd = 1.5\n' + STEP + SIM)
+    [(path, value, allowed)] = info.value.problems
+    assert (path, value) == ("drive.fluid.cd", 1.5) and "must be <= 1" in allowed
+
+
+def test_valve_stages_in_a_scenario() -> None:
+    s = scen('[drive.valve]\nstages = ["lag", "second-order"]\n' + STEP + SIM)
+    assert s.drive.valve.stages == ("lag", "second-order")
+    assert scen('[drive.valve]\nstages = "none"\n' + STEP + SIM).drive.valve.stages is None
+    with pytest.raises(ScenarioError) as info:
+        scen('[drive.valve]\nstages = ["lag", "lagg"]\n' + STEP + SIM)
+    [(path, value, allowed)] = info.value.problems
+    assert path == "drive.valve.stages" and "'second-order'" in allowed
+    with pytest.raises(ScenarioError, match="expected an array of names"):
+        scen('[drive.valve]\nstages = 2\n' + STEP + SIM)
+
+
+def test_simulation_tolerances_are_those_of_simulate() -> None:
+    """check refuses the atol simulate() refuses (hydrodrive.limits), at the key."""
+    from hydrodrive.limits import ATOL_MIN
+
+    with pytest.raises(ScenarioError) as info:
+        scen(STEP + SIM + f"atol = {ATOL_MIN / 10}\n")
+    [(path, _, allowed)] = info.value.problems
+    assert path == "simulation.atol" and f">= {ATOL_MIN:g}" in allowed
+    assert scen(STEP + SIM + f"atol = {ATOL_MIN}\n").settings["atol"] == ATOL_MIN
+
+
+def test_output_refusal_counts_the_bytes_simulate_holds() -> None:
+    from hydrodrive.limits import BYTES_PER_SAMPLE, MAX_OUTPUT_SAMPLES
+    from hydrodrive.scenario.build import _bytes
+
+    with pytest.raises(ScenarioError) as info:
+        scen(STEP + SIM + 'output_dt = "1 ns"\n')
+    [(path, _, allowed)] = info.value.problems
+    assert path == "simulation.output_dt"
+    assert f"({_bytes(1e9 * BYTES_PER_SAMPLE)}); at most {MAX_OUTPUT_SAMPLES:,}" in allowed
 
 
 # ------------------------------------------------------------- bare numbers and units

@@ -156,16 +156,10 @@ def signal(model: Any, ctx: Context, loc: str) -> Any:
             return total
         if kind == "table":
             return _table(model, ctx, loc)
-        if kind == "step":
-            return c.step(model.level, model.t0)
-        if kind == "constant":
-            return c.constant(model.level)
-        if kind == "ramp":
-            return c.ramp(model.slope, model.t0)
-        if kind == "sine":
-            return c.sine(model.amplitude, model.frequency, model.offset, model.phase)
-        factory = {"square": c.square, "sawtooth": c.sawtooth, "triangle": c.triangle}[kind]
-        return factory(model.amplitude, model.frequency, model.offset)
+        # every other kind: its factory, called with the model's fields (the kind's
+        # parameters, hydrodrive.commands.kinds)
+        factory = getattr(c, kind)
+        return factory(**{k: getattr(model, k) for k in type(model).model_fields if k != "type"})
     except ParameterError as exc:
         key = str(exc.field).split(".", 1)[-1]
         ctx.add(f"{loc}.{key}", exc.allowed, exc.value)
@@ -236,8 +230,6 @@ def settings(model: Any, ctx: Context) -> dict[str, Any]:
 
 
 # ----------------------------------------------------------------------------- feasibility
-#: bytes one output sample takes in a Result: t and 12 series, float64 [B]
-SAMPLE_BYTES = 13 * 8
 _STEP_FLOOR_SINE = 4.0  # fewest steps per period any solver takes on a smooth wave [-]
 
 
@@ -248,13 +240,14 @@ def feasibility(drive: Any, command: Any, t_end: float, out: dict[str, Any],
 
     - ``x0`` within the stroke [0, cylinder.stroke] [m];
     - the output a run would allocate: ``t_end / output_dt`` samples of
-      :data:`SAMPLE_BYTES` bytes each, at most :data:`hydrodrive.limits.MAX_OUTPUT_SAMPLES`;
+      :data:`hydrodrive.limits.BYTES_PER_SAMPLE` bytes each (what simulate() holds), at most
+      :data:`hydrodrive.limits.MAX_OUTPUT_SAMPLES`;
     - the work the command implies: every breakpoint (a switch of a square wave, a table
       knot) restarts the integrator (one step at least) and every period of a smooth wave
       takes at least four steps; more than ``max_steps`` is refused before any memory is
       allocated for the breakpoints.
     """
-    from hydrodrive.limits import MAX_OUTPUT_SAMPLES
+    from hydrodrive.limits import BYTES_PER_SAMPLE, MAX_OUTPUT_SAMPLES
 
     x0 = out.get("x0")
     stroke = drive.cylinder.stroke
@@ -265,9 +258,10 @@ def feasibility(drive: Any, command: Any, t_end: float, out: dict[str, Any],
     if dt is not None:
         n = t_end / dt + 1.0
         if not n <= MAX_OUTPUT_SAMPLES:
+            most = _bytes(MAX_OUTPUT_SAMPLES * BYTES_PER_SAMPLE)
             ctx.add("simulation.output_dt", f"t_end / output_dt = {t_end:g} s / {dt:g} s "
-                    f"would store {_count(n)} samples ({_bytes(n * SAMPLE_BYTES)}); at most "
-                    f"{MAX_OUTPUT_SAMPLES:,} samples ({_bytes(MAX_OUTPUT_SAMPLES * SAMPLE_BYTES)})"
+                    f"would store {_count(n)} samples ({_bytes(n * BYTES_PER_SAMPLE)}); at most "
+                    f"{MAX_OUTPUT_SAMPLES:,} samples ({most})"
                     ": raise output_dt or shorten t_end", dt)
     steps = min_steps(command, t_end)
     limit = out.get("max_steps")

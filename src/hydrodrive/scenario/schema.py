@@ -31,7 +31,9 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from hydrodrive.limits import ATOL_MAX, RTOL_MAX, RTOL_MIN
+from hydrodrive.commands.kinds import LEVEL, RATE
+from hydrodrive.commands.kinds import describe as describe_kinds
+from hydrodrive.limits import ATOL_MAX, ATOL_MIN, RTOL_MAX, RTOL_MIN
 from hydrodrive.scenario.units import KINDS, _Bad, _convert, check_unit, describe_unit
 
 # ------------------------------------------------------------------------------ constants
@@ -40,7 +42,7 @@ X_FACTORS = ("exact", "quartic", "quartic-exact", "numerical")
 SOLVERS = ("auto", "rk45", "rosenbrock", "scipy")
 SCIPY_METHODS = ("LSODA", "Radau", "BDF", "RK45", "DOP853")
 COMPONENTS = ("valve", "ports", "fluid", "cylinder", "load", "supply")
-OPEN_LOOP_TYPES = ("step", "square", "sawtooth", "triangle", "sine", "ramp", "constant", "table")
+OPEN_LOOP_TYPES = tuple(kind["name"] for kind in describe_kinds())
 CONTROL_TYPES = ("position_control", "velocity_control")
 COMMAND_TYPES = (*OPEN_LOOP_TYPES, "sum", *CONTROL_TYPES)
 #: unit of a signal's level -> unit of its rate (a ramp's slope)
@@ -247,6 +249,22 @@ def _text(value: Any) -> str:
 Text = Annotated[Any, BeforeValidator(_text)]
 
 
+class _Names:
+    """Before-validator: an array of names (dimensionless, unit "-") -> tuple, or "none"."""
+
+    unit = "-"
+
+    def __call__(self, value: Any) -> tuple[str, ...] | None:
+        if isinstance(value, str) and value.strip().lower() == "none":
+            return None
+        if not (isinstance(value, list) and value and all(isinstance(v, str) for v in value)):
+            raise _fail('expected an array of names (e.g. ["lag", "second-order"]) or "none"')
+        return tuple(value)
+
+
+Names = Annotated[Any, BeforeValidator(_Names())]
+
+
 # ---------------------------------------------------------------------------------- base
 class Strict(BaseModel):
     """A table of the scenario file: frozen, unknown keys rejected with a "did you mean"."""
@@ -283,73 +301,86 @@ class Strict(BaseModel):
 
 
 # ------------------------------------------------------------------------------- signals
+#: the keys of a table signal read from a CSV file instead of the inline knots ``t``,
+#: ``values`` (docs/scenarios.md, "[command]"): name -> (annotation, default)
+TABLE_FILE_KEYS: dict[str, tuple[Any, Any]] = {
+    "csv": (Text, None),
+    "time_column": (Text, "t"),
+    "value_column": (Text, None),
+    "time_unit": (Text, None),
+    "value_unit": (Text, None),
+}
+
+
+def _param_field(param: dict[str, Any], units: dict[str, str]) -> tuple[Any, Any]:
+    """``(annotation, default)`` of one parameter of :func:`hydrodrive.commands.kinds.describe`.
+
+    `units` maps the placeholders "level" and "level/s" to SI units. An array parameter (the
+    table's knots) is optional: a table gives either the knots or a CSV file
+    (:func:`hydrodrive.scenario.build.signal` says which is missing).
+    """
+    unit = units.get(param["unit"], param["unit"])
+    if param["array"]:
+        return QArray(unit), None
+    default = ... if param["default"] is None else param["default"]
+    return Q(unit, gt=param["gt"], ge=param["ge"]), default
+
+
 def _signal_models(unit: str) -> dict[str, type[Strict]]:
-    """One model per primitive signal type whose levels are in `unit` (V, m, m/s, N)."""
-    rate = RATE_UNITS[unit]
+    """One model per primitive signal type whose levels are in `unit` (V, m, m/s, N).
 
-    class Step(Strict):
-        """``level`` from ``t0`` on, 0 before."""
+    Made from the signal table (:func:`hydrodrive.commands.kinds.describe`): the fields are the
+    kind's parameters, with their units, bounds and defaults; the table kind has the keys of a
+    CSV file too (:data:`TABLE_FILE_KEYS`).
+    """
+    from pydantic import create_model
 
-        type: Literal["step"]
-        level: Q(unit)
-        t0: Q("s", ge=0.0) = 0.0
-
-    class Square(Strict):
-        """``offset ± amplitude``, switching every half period."""
-
-        type: Literal["square"]
-        amplitude: Q(unit)
-        frequency: Q("Hz", gt=0.0)
-        offset: Q(unit) = 0.0
-
-    class Sawtooth(Strict):
-        type: Literal["sawtooth"]
-        amplitude: Q(unit)
-        frequency: Q("Hz", gt=0.0)
-        offset: Q(unit) = 0.0
-
-    class Triangle(Strict):
-        type: Literal["triangle"]
-        amplitude: Q(unit)
-        frequency: Q("Hz", gt=0.0)
-        offset: Q(unit) = 0.0
-
-    class Sine(Strict):
-        type: Literal["sine"]
-        amplitude: Q(unit)
-        frequency: Q("Hz", gt=0.0)
-        offset: Q(unit) = 0.0
-        phase: Q("rad") = 0.0
-
-    class Ramp(Strict):
-        type: Literal["ramp"]
-        slope: Q(rate)
-        t0: Q("s", ge=0.0) = 0.0
-
-    class Constant(Strict):
-        type: Literal["constant"]
-        level: Q(unit)
-
-    class Table(Strict):
-        """Inline knots (``t``, ``values``) or a CSV file (``csv``, columns, units)."""
-
-        type: Literal["table"]
-        t: QArray("s") = None
-        values: QArray(unit) = None
-        csv: Text = None
-        time_column: Text = "t"
-        value_column: Text = None
-        time_unit: Text = None
-        value_unit: Text = None
-
-    models = {
-        "step": Step, "square": Square, "sawtooth": Sawtooth, "triangle": Triangle,
-        "sine": Sine, "ramp": Ramp, "constant": Constant, "table": Table,
-    }
-    for tag, cls in models.items():
-        cls.unit = unit  # type: ignore[attr-defined]
-        cls._what = f'key for type = "{tag}"'
+    units = {LEVEL: unit, RATE: RATE_UNITS[unit]}
+    models: dict[str, type[Strict]] = {}
+    for kind in describe_kinds():
+        name = kind["name"]
+        fields = {p["name"]: _param_field(p, units) for p in kind["params"]}
+        if name == "table":
+            fields.update(TABLE_FILE_KEYS)
+        model = create_model(f"{name.capitalize()}Signal", __base__=Strict,
+                             __doc__=kind["doc"].replace("`", "``"),
+                             type=(Literal[name], ...), **fields)
+        model.unit = unit  # type: ignore[attr-defined]
+        model._what = f'key for type = "{name}"'
+        models[name] = model
     return models
+
+
+def signal_table_markdown() -> str:
+    """The table of signal types of docs/scenarios.md, from the signal table (open loop: V).
+
+    Returns
+    -------
+    str
+        A Markdown table, one row per kind: its keys (default, lower bound) and their units.
+
+    Examples
+    --------
+    >>> print(signal_table_markdown().splitlines()[4])
+    | `square` | `amplitude`, `frequency` (> 0), `offset` (0) | V, Hz, V |
+    """
+    units = {LEVEL: "V", RATE: RATE_UNITS["V"]}
+    rows = ["| type | keys (default) | units |", "|---|---|---|"]
+    for kind in describe_kinds():
+        keys, kunits = [], []
+        for p in kind["params"]:
+            notes = [f"{p['default']:g}"] if p["default"] is not None else []
+            notes += [f"> {p['gt']:g}"] if p["gt"] is not None else []
+            notes += [f">= {p['ge']:g}"] if p["ge"] is not None else []
+            keys.append(f"`{p['name']}`" + (f" ({', '.join(notes)})" if notes else ""))
+            kunits.append(units.get(p["unit"], p["unit"]))
+        text = ", ".join(keys)
+        if kind["name"] == "table":
+            text = f"{text} (inline arrays) **or** " + ", ".join(
+                f"`{k}`" + ("" if d is None else f' ("{d}")')
+                for k, (_, d) in TABLE_FILE_KEYS.items())
+        rows.append(f"| `{kind['name']}` | {text} | {', '.join(kunits)} |")
+    return "\n".join(rows) + "\n"
 
 
 #: most terms of one sum [-] (each is a primitive signal evaluated at every step)
@@ -401,60 +432,78 @@ def signal_or_value(unit: str) -> Any:
 
 
 # ---------------------------------------------------------------------------- controllers
-class PositionControl(Strict):
-    """Closed-loop position control: ``[command.reference]`` in metres."""
+def _controller_model(mode: str) -> type[Strict]:
+    """The ``[command]`` model of ``type = "<mode>_control"``: a :func:`signal_or_value`
+    reference and the gains and limits of :class:`hydrodrive.commands.Controller`, in the
+    controller's units (reference [m] or [m/s], kp, ki) and with its defaults."""
+    from pydantic import create_model
 
-    _what: ClassVar[str] = 'key for type = "position_control"'
-    type: Literal["position_control"]
-    reference: signal_or_value("m")
-    kp: Q("V/m", ge=0.0)
-    ki: Q("V/(m*s)", ge=0.0) = 0.0
-    u_max: Q("V") = 10.0
-    u_min: Q("V") = None
+    from hydrodrive.commands import Controller
+    from hydrodrive.commands.control import _UNITS
+
+    ref_unit, kp_unit, ki_unit = _UNITS[mode]
+    default = {f.name: f.default for f in dataclasses.fields(Controller)}
+    name = f"{mode}_control"
+    model = create_model(
+        f"{mode.capitalize()}Control", __base__=Strict,
+        __doc__=f"Closed-loop {mode} control: ``[command.reference]`` in {ref_unit}.",
+        type=(Literal[name], ...),
+        reference=(signal_or_value(ref_unit), ...),
+        kp=(Q(kp_unit, ge=0.0), ...),
+        ki=(Q(ki_unit, ge=0.0), default["ki"]),
+        u_max=(Q("V"), default["u_max"]),
+        u_min=(Q("V"), default["u_min"]),
+    )
+    model._what = f'key for type = "{name}"'
+    return model
 
 
-class VelocityControl(Strict):
-    """Closed-loop velocity control: ``[command.reference]`` in m/s."""
-
-    _what: ClassVar[str] = 'key for type = "velocity_control"'
-    type: Literal["velocity_control"]
-    reference: signal_or_value("m/s")
-    kp: Q("V/(m/s)", ge=0.0)
-    ki: Q("V/m", ge=0.0) = 0.0
-    u_max: Q("V") = 10.0
-    u_min: Q("V") = None
+PositionControl = _controller_model("position")
+VelocityControl = _controller_model("velocity")
 
 
 Command = _union([*signal_types("V").values(), PositionControl, VelocityControl])
 
 
 # ---------------------------------------------------------------------------------- drive
-def _drive_field(path: str, unit: str, default: Any) -> Any:
-    nullable = default is None
+def _drive_field(spec: dict[str, Any]) -> Any:
+    """The annotation of one Drive field, from its :func:`hydrodrive.params.field_specs` row.
+
+    The value is read in the field's unit; its bounds (numbers, or another field's name) and
+    description are carried as the field's JSON-schema metadata (``unit``, ``bounds``,
+    ``description``) and checked by the Drive itself, which has the other fields at hand and
+    gives the reason of each bound (:func:`hydrodrive.scenario.build.drive` reports its
+    messages at the key's path).
+    """
+    path, unit = spec["name"], spec["unit"]
     if path == "ports.laps":
-        return QArray("m", length=4, nullable=True)
-    if path == "load.force":
-        return signal_or_value("N")
-    return Q(unit, nullable=nullable)
+        annotation = QArray(unit, length=4, nullable=True)
+    elif path == "load.force":
+        annotation = signal_or_value(unit)
+    elif path == "valve.stages":  # names, the Drive checks the chain
+        annotation = Names
+    else:
+        annotation = Q(unit, nullable=spec["default"] is None)
+    meta = Field(description=spec["doc"],
+                 json_schema_extra={"unit": unit, "bounds": dict(spec["bounds"])})
+    return Annotated[annotation, meta]
 
 
 @functools.cache
 def drive_model() -> type[Strict]:
-    """The ``[drive]`` table: ``preset`` and one sub-table per component (from params.UNITS)."""
+    """The ``[drive]`` table: ``preset`` and one sub-table per component, one optional key
+    per Drive field (:func:`hydrodrive.params.field_specs`: unit, bounds, description)."""
     from pydantic import create_model
 
     from hydrodrive import params
 
+    fields: dict[str, dict[str, Any]] = {comp: {} for comp in COMPONENTS}
+    for spec in params.field_specs():
+        comp, _, name = spec["name"].partition(".")
+        fields[comp][name] = (_drive_field(spec), None)
     sections: dict[str, Any] = {}
     for comp in COMPONENTS:
-        cls = params._COMPONENTS[comp]
-        defaults = {f.name: f.default for f in dataclasses.fields(cls)}
-        fields: dict[str, Any] = {}
-        for path, unit in params.UNITS.items():
-            c, _, name = path.partition(".")
-            if c == comp:
-                fields[name] = (_drive_field(path, unit, defaults.get(name)), None)
-        model = create_model(f"{comp.capitalize()}Table", __base__=Strict, **fields)
+        model = create_model(f"{comp.capitalize()}Table", __base__=Strict, **fields[comp])
         model._what = f"{comp} field"
         sections[comp] = (model, None)
     model = create_model("DriveTable", __base__=Strict, preset=(Text, None), **sections)
@@ -478,7 +527,7 @@ class Simulation(Strict):
     x_factor: Choice("x_factor method", X_FACTORS) = "exact"
     x_rate: Boolean = None
     rtol: Q("-", ge=RTOL_MIN, le=RTOL_MAX) = None
-    atol: Q("-", gt=0.0, le=ATOL_MAX) = None
+    atol: Q("-", ge=ATOL_MIN, le=ATOL_MAX) = None
     output_dt: Q("s", gt=0.0) = None
     x0: Q("m") = None
     solver: Choice("solver", SOLVERS) = None

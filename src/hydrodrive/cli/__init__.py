@@ -8,17 +8,38 @@ Every sub-module imports only typer at module level and its heavy dependencies
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 import typer
+from typer.core import TyperGroup
 
 from hydrodrive import __version__
 
+
+class HelpGroup(TyperGroup):
+    """A command group whose ``--help`` lists each command's whole first sentence, wrapped,
+    instead of cutting it at the terminal width with "..." (click's plain formatter, used
+    in place of typer's rich one, which costs about 0.2 s of imports per ``--help``)."""
+
+    def format_commands(self, ctx: typer.Context, formatter: Any) -> None:
+        rows = []
+        for name in self.list_commands(ctx):
+            cmd = self.get_command(ctx, name)
+            if cmd is not None and not cmd.hidden:
+                rows.append((name, cmd.get_short_help_str(limit=10_000)))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
+
+
 app = typer.Typer(
+    cls=HelpGroup,
     name="hydrodrive",
     help="Simulate servovalve-controlled asymmetric hydraulic cylinder drives.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain click help: rich's formatter costs ~0.2 s per --help
 )
 
 

@@ -6,10 +6,12 @@ from typing import Annotated
 
 import typer
 
-from hydrodrive.cli import app
+from hydrodrive.cli import HelpGroup, app
 
 bench_app = typer.Typer(
-    help="Benchmarks: ns per evaluation, best of several runs.", no_args_is_help=True
+    cls=HelpGroup,
+    help="Benchmarks: ns per evaluation, best of several runs.", no_args_is_help=True,
+    rich_markup_mode=None,
 )
 
 

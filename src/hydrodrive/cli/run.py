@@ -22,7 +22,6 @@ from typing import Annotated, Any
 
 import typer
 
-from hydrodrive._io import jsonable
 from hydrodrive.cli import app
 from hydrodrive.errors import ModelValidityWarning
 
@@ -188,6 +187,7 @@ def _summary_json(result: Any, sc: Any, files: list[str], out: Path) -> str:
     import json
 
     from hydrodrive import __version__
+    from hydrodrive._io import jsonable
 
     summary = result.summary()
     resolved = sc.resolved()
@@ -322,6 +322,8 @@ def check(
     if fmt is ListFormat.json:
         import json
 
+        from hydrodrive._io import jsonable
+
         typer.echo(json.dumps(jsonable(resolved), indent=2, allow_nan=False))
         return
     rows = [(path, _fmt_value(d["value"]), d["unit"], "set" if d["changed"] else "")
@@ -435,6 +437,8 @@ def presets(
     header = ("field", "value", "unit", "source", "description")
     if fmt is ListFormat.json:
         import json
+
+        from hydrodrive._io import jsonable
 
         prov = P.provenance(name)
         typer.echo(json.dumps(

@@ -14,14 +14,13 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from typer.core import TyperGroup
 
-from hydrodrive.cli import app
+from hydrodrive.cli import HelpGroup, app
 
 __all__ = ["plot", "run"]
 
 
-class _DefaultRun(TyperGroup):
+class _DefaultRun(HelpGroup):
     """``hydrodrive sweep FILE ...`` means ``hydrodrive sweep run FILE ...``."""
 
     def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
@@ -31,7 +30,7 @@ class _DefaultRun(TyperGroup):
 
 
 sweep_app = typer.Typer(
-    cls=_DefaultRun, no_args_is_help=True,
+    cls=_DefaultRun, no_args_is_help=True, rich_markup_mode=None,
     help="Parameter sweeps, Monte Carlo and design studies on dask.distributed: "
     "`hydrodrive sweep SWEEP.toml -o OUT/`, `hydrodrive sweep plot OUT/ --x KEY --y METRIC`.",
 )

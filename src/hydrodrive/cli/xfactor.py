@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import typer
 
-from hydrodrive.cli import app
+from hydrodrive.cli import HelpGroup, app
 
 xfactor_app = typer.Typer(
+    cls=HelpGroup,
     help="The X factor: the paper's Table 1, Table 2 and Fig 11 by every method.",
     no_args_is_help=True,
+    rich_markup_mode=None,
 )
 
 _PAPER_GAMMA = 11.43 / 5.8  # = hydrodrive.xfactor.paper.GAMMA (importing it loads numba)

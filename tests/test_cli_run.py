@@ -54,7 +54,7 @@ def test_run_example(name: str, tmp_path: Path, capsys) -> None:
     code, stdout, err = cli(["run", EXAMPLES / f"{name}.toml", "-o", out, *SHORT], capsys)
     assert code == 0, err
     assert f"wrote {out}" in stdout
-    assert sorted(os.listdir(out)) == [".hydrodrive-output", "figure.png", "figure.svg",
+    assert sorted(os.listdir(out)) == [".hydrodrive-output", "figure.png",
                                        "summary.json", "timeseries.parquet"]
     assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []
 
@@ -64,7 +64,6 @@ def test_run_example(name: str, tmp_path: Path, capsys) -> None:
     assert np.all(np.isfinite(df["x"]))
 
     assert (out / "figure.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "<svg" in (out / "figure.svg").read_text(encoding="utf-8")
 
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     assert summary["hydrodrive_version"]
@@ -77,8 +76,7 @@ def test_run_example(name: str, tmp_path: Path, capsys) -> None:
     assert set(summary["peaks"]) >= {"max_abs_v", "max_p1", "min_pressure"}
     assert set(summary["parameters"]) == set(UNITS)
     assert summary["parameters"]["supply.ps"]["unit"] == "Pa"
-    assert summary["files"] == ["timeseries.parquet", "figure.png", "figure.svg",
-                                "summary.json"]
+    assert summary["files"] == ["timeseries.parquet", "figure.png", "summary.json"]
 
 
 def test_summary_equals_the_api(tmp_path: Path, capsys) -> None:
@@ -239,7 +237,8 @@ def test_progress_while_writing_outputs(tmp_path: Path, capsys, monkeypatch) -> 
         original(self, label)
 
     monkeypatch.setattr(run_module._Stages, "__call__", spy)
-    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "p", *SHORT], capsys)
+    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "p", *SHORT,
+                        "--figure", "png,svg"], capsys)
     assert code == 0, err
     assert [lab for lab, _ in labels] == [
         "writing timeseries.parquet", "drawing figure.png", "writing figure.svg",

@@ -28,7 +28,7 @@ level = "2 V"
 t_end = "0.02 s"
 output_dt = "1 ms"
 """
-OWN = [".hydrodrive-output", "figure.png", "figure.svg", "summary.json", "timeseries.parquet"]
+OWN = [".hydrodrive-output", "figure.png", "summary.json", "timeseries.parquet"]  # PNG only
 
 
 def cli(args: list[object], capsys) -> tuple[int, str, str]:
@@ -90,7 +90,7 @@ def test_force_replaces_hydrodrive_own_output(tmp_path: Path, scen: Path, capsys
     code, _, err = cli(["run", scen, "-o", out, "-q", "--force", "--format", "csv"], capsys)
     assert code == 0, err
     # the old Parquet file was hydrodrive's (listed): replaced by the CSV run's files
-    assert sorted(os.listdir(out)) == sorted([*OWN[:4], "timeseries.csv"])
+    assert sorted(os.listdir(out)) == sorted([*OWN[:3], "timeseries.csv"])
     assert hidden(tmp_path) == []
     (out / "notes.txt").write_text("mine")
     code, _, err = cli(["run", scen, "-o", out, "-q", "--force"], capsys)

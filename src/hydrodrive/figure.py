@@ -26,12 +26,20 @@ import numpy as np
 
 from hydrodrive.errors import ParameterError
 
-__all__ = ["PANELS", "case_title", "command_text", "lap_band", "plot_result"]
+__all__ = [
+    "PANELS", "case_title", "command_text", "envelope", "lap_band", "plot_result", "save",
+]
 
 #: panel names, top to bottom (``"error"`` only for a closed loop)
 PANELS = ("command", "spool", "pressure", "velocity", "position", "error")
 _STYLES = ("-", "--", ":", "-.")
 _ATTR = "_hydrodrive_panels"  # Figure attribute: {panel: Axes}, plus the run count
+#: drawn samples per pixel column of the figure (a min and a max for each half column)
+POINTS_PER_PIXEL = 4
+#: lines with more points than this are rasterised in SVG and PDF (small files, fast to open)
+RASTER_POINTS = 1000
+#: resolution [dpi] of the rasterised lines in SVG and PDF
+VECTOR_RASTER_DPI = 200
 
 
 def lap_band(ports: Any) -> tuple[float, float] | None:
@@ -65,6 +73,69 @@ def lap_band(ports: Any) -> tuple[float, float] | None:
         lower, upper = (-min(pa, bt), min(at, pb)) if pa > 0 else (-max(pa, bt), max(at, pb))
         return float(lower), float(upper)
     return None
+
+
+def envelope(result: Any, max_points: int) -> Any:
+    """`result` reduced to at most about `max_points` samples for drawing, keeping every peak.
+
+    Each bucket of k consecutive samples becomes two: the minimum and the maximum of every
+    series, in the order they occur, at the bucket's first and last time (NaNs ignored; an
+    all-NaN bucket stays NaN). Drawn at ``max_points`` ≥ 2 points per pixel column, the
+    envelope looks the same as every sample (a line through a column spans its min to max);
+    a 3,600-s run at 0.1 ms (36 million samples) is drawn from a few thousand points. A
+    result short enough is returned as it is.
+
+    Parameters
+    ----------
+    result : hydrodrive.result.Result
+        The run (its series: arrays as long as ``result.t`` [s]).
+    max_points : int
+        Most samples to keep (about).
+
+    Returns
+    -------
+    hydrodrive.result.Result
+        The reduced copy (or `result` itself).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hydrodrive import presets
+    >>> from hydrodrive.result import VARIABLES, Result, SolverStats
+    >>> n = 10_001
+    >>> arrays = {name: np.zeros(n) for name in VARIABLES}
+    >>> arrays["t"] = np.linspace(0.0, 1.0, n)
+    >>> arrays["p1"][1234] = 5e6                      # a one-sample spike
+    >>> stats = SolverStats("rk45", 1, 1, 0, 0, 0.1, 1e-6, 1e-6, True, "ok")
+    >>> res = Result(**arrays, stats=stats, model="generalised",
+    ...              drive=presets.get("moog76-102"))
+    >>> view = envelope(res, 1000)
+    >>> len(view) <= 1001, float(view.p1.max()), float(view.t[-1])
+    (True, 5000000.0, 1.0)
+    """
+    import dataclasses
+
+    n = len(result)
+    k = -(-2 * n // max(int(max_points), 2))  # ceil
+    if k <= 2:
+        return result
+    nb = n // k
+    m = nb * k
+    t = result.t
+    t_out = np.concatenate([np.stack([t[:m:k], t[k - 1:m:k]], axis=1).ravel(), t[m:]])
+    changes = {"t": t_out}
+    rows = np.arange(nb)
+    for f in dataclasses.fields(result):
+        a = getattr(result, f.name)
+        if f.name == "t" or not (isinstance(a, np.ndarray) and a.shape == (n,)):
+            continue
+        b = a[:m].reshape(nb, k)
+        lo = np.argmin(np.where(np.isnan(b), np.inf, b), axis=1)
+        hi = np.argmax(np.where(np.isnan(b), -np.inf, b), axis=1)
+        first, last = np.minimum(lo, hi), np.maximum(lo, hi)
+        pair = np.stack([b[rows, first], b[rows, last]], axis=1).ravel()
+        changes[f.name] = np.concatenate([pair, a[m:]])
+    return dataclasses.replace(result, **changes)
 
 
 def _num(value: Any, scale: float = 1.0, unit: str = "") -> str:
@@ -156,7 +227,9 @@ def _panels(result: Any, ax: Any, show_x: bool):
         from matplotlib.figure import Figure
 
         names = PANELS if closed else PANELS[:-1]
-        fig = Figure(figsize=(10.0, 1.7 * len(names) + 1.2), layout="constrained")
+        # a fixed layout (_place), not layout="constrained": that one measures every tick
+        # label and legend on each save, about a third of the time a PNG takes
+        fig = Figure(figsize=(10.0, 1.7 * len(names) + 1.2))
         FigureCanvasAgg(fig)
         axes = fig.subplots(len(names), 1, sharex=True)
         panels = dict(zip(names, axes, strict=True))
@@ -174,8 +247,11 @@ def plot_result(result: Any, path: Any = None, *, show_x: bool = True, ax: Any =
                 title: str | None = None, label: str | None = None):
     """Draw (or overlay) a run; see :meth:`hydrodrive.result.Result.plot`."""
     fig, state, k = _panels(result, ax, show_x)
+    # drawn from its min/max envelope at the figure's pixel width: every peak stays
+    result = envelope(result, POINTS_PER_PIXEL * int(fig.get_figwidth() * fig.dpi))
+    kw = {"ls": _STYLES[k % len(_STYLES)],
+          "rasterized": len(result) > RASTER_POINTS}  # long lines: rasterised in SVG/PDF
     panels = state["panels"]
-    ls = _STYLES[k % len(_STYLES)]
     tag = "" if label is None and k == 0 else f", {label if label is not None else k + 1}"
     first = k == 0
     t = result.t
@@ -184,12 +260,12 @@ def plot_result(result: Any, path: Any = None, *, show_x: bool = True, ax: Any =
     # 1. command voltage
     a = panels["command"]
     what = "controller output" if closed else "open loop"
-    a.plot(t, result.u, color="C0", ls=ls, label=f"valve command u [V], {what}{tag}")
+    a.plot(t, result.u, color="C0", **kw, label=f"valve command u [V], {what}{tag}")
     a.set_ylabel("command [V]")
 
     # 2. spool and X factor
     a = panels["spool"]
-    a.plot(t, result.xs * 1e6, color="C0", ls=ls, label=f"spool position xs [µm] (left){tag}")
+    a.plot(t, result.xs * 1e6, color="C0", **kw, label=f"spool position xs [µm] (left){tag}")
     band = lap_band(result.drive.ports)
     if band is not None and first:
         lo, hi = sorted(band)
@@ -206,14 +282,14 @@ def plot_result(result: Any, path: Any = None, *, show_x: bool = True, ax: Any =
         if state["twin"] is None:
             state["twin"] = a.twinx()
             state["twin"].set_ylabel("X factor [-]", color="C3")
-        state["twin"].plot(t, result.X, color="C3", lw=1.0, ls=ls,
+        state["twin"].plot(t, result.X, color="C3", lw=1.0, **kw,
                            label=f"X factor [-] (right){tag}")
 
     # 3. pressures
     a = panels["pressure"]
-    a.plot(t, result.p1 / 1e5, color="C1", ls=ls, label=f"P1 piston side [bar]{tag}")
-    a.plot(t, result.p2 / 1e5, color="C2", ls=ls, label=f"P2 rod side [bar]{tag}")
-    a.plot(t, result.ple / 1e5, color="C4", ls=ls, lw=1.0, label=f"PLE load pressure [bar]{tag}")
+    a.plot(t, result.p1 / 1e5, color="C1", **kw, label=f"P1 piston side [bar]{tag}")
+    a.plot(t, result.p2 / 1e5, color="C2", **kw, label=f"P2 rod side [bar]{tag}")
+    a.plot(t, result.ple / 1e5, color="C4", **kw, lw=1.0, label=f"PLE load pressure [bar]{tag}")
     ps = result.drive.supply.ps
     if ps not in state.setdefault("supplies", []):
         state["supplies"].append(ps)
@@ -225,9 +301,9 @@ def plot_result(result: Any, path: Any = None, *, show_x: bool = True, ax: Any =
     control = result.meta.get("control", "open loop")
     for name, arr, unit in (("velocity", result.v, "mm/s"), ("position", result.x, "mm")):
         a = panels[name]
-        a.plot(t, arr * 1e3, color="C0", ls=ls, label=f"piston {name} [{unit}]{tag}")
+        a.plot(t, arr * 1e3, color="C0", **kw, label=f"piston {name} [{unit}]{tag}")
         if control == name:
-            a.plot(t, result.ref * 1e3, color="k", lw=1.0, ls=ls,
+            a.plot(t, result.ref * 1e3, color="k", lw=1.0, **kw,
                    label=f"reference [{unit}]{tag}")
         a.set_ylabel(f"{name} [{unit}]")
     if result.meta.get("contacts"):
@@ -242,7 +318,7 @@ def plot_result(result: Any, path: Any = None, *, show_x: bool = True, ax: Any =
     if "error" in panels and control != "open loop":
         unit = "mm" if control == "position" else "mm/s"
         a = panels["error"]
-        a.plot(t, result.error * 1e3, color="C5", ls=ls,
+        a.plot(t, result.error * 1e3, color="C5", **kw,
                label=f"{control} error, reference − measured [{unit}]{tag}")
         a.axhline(0.0, color="0.5", lw=0.6)
         a.set_ylabel(f"tracking error [{unit}]")
@@ -261,10 +337,53 @@ def plot_result(result: Any, path: Any = None, *, show_x: bool = True, ax: Any =
             a.legend(handles, labels, loc="upper left", bbox_to_anchor=(right, 1.0),
                      fontsize="x-small", frameon=False)
     if title is not None or first:
-        fig.suptitle(title if title is not None else case_title(result), fontsize="medium")
+        fig.suptitle(title if title is not None else case_title(result), fontsize="medium",
+                     y=1.0 - 0.08 / fig.get_figheight(), va="top")
+    _place(fig, state)
     if path is not None:
-        from hydrodrive._io import atomic_path
-
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=Path(path).suffix.lower().lstrip("."))
+        save(fig, path)
     return fig
+
+
+def save(fig: Any, path: Any) -> None:
+    """Write `fig` to `path` atomically, in the format its suffix names (.png, .svg, .pdf).
+
+    PNG with fast zlib compression (level 1: about a third of the encoding time of the
+    default, files within a few per cent); the rasterised long lines of SVG and PDF at
+    ``VECTOR_RASTER_DPI``.
+    """
+    from hydrodrive._io import atomic_path
+
+    fmt = Path(path).suffix.lower().lstrip(".")
+    kw: dict[str, Any] = ({"pil_kwargs": {"compress_level": 1}} if fmt == "png"
+                          else {"dpi": VECTOR_RASTER_DPI})
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=fmt, **kw)
+
+
+#: fixed margins [in]: left (tick labels and y label), bottom (x tick labels and label),
+#: top (the two-line title), gap between panels, and the space past the widest legend
+_LEFT, _BOTTOM, _TOP, _GAP, _PAD = 0.78, 0.5, 0.5, 0.17, 0.06
+
+
+def _place(fig: Any, state: dict) -> None:
+    """Lay the panels out with fixed margins and a right margin that fits the widest
+    legend (each sits right of its panel, past the twin X axis on the spool panel): only
+    the legends are measured, not every tick label as a constrained layout does."""
+    renderer = fig.canvas.get_renderer()
+    width, height = fig.get_size_inches()
+    dpi = fig.dpi
+    axes_width = width - _LEFT - _PAD  # no legend
+    for a in state["panels"].values():
+        leg = a.get_legend()
+        if leg is None:
+            continue
+        anchor = leg.get_bbox_to_anchor()  # in display units, from the axes' current size
+        frac = (anchor.x0 - a.bbox.x0) / max(a.bbox.width, 1.0)  # 1.01 or 1.1
+        w = leg.get_window_extent(renderer).width / dpi
+        axes_width = min(axes_width, (width - _LEFT - _PAD - w) / frac)
+    n = len(state["panels"])
+    panel = (height - _BOTTOM - _TOP - _GAP * (n - 1)) / n
+    fig.subplots_adjust(left=_LEFT / width, right=(_LEFT + max(axes_width, 1.0)) / width,
+                        bottom=_BOTTOM / height, top=1.0 - _TOP / height,
+                        hspace=_GAP / panel)

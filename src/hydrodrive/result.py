@@ -409,8 +409,11 @@ class Result:
         meta["units"] = self.units
         meta["long_names"] = {name: long for name, (_, long) in VARIABLES.items()}
         schema = pa.schema(fields, metadata={"hydrodrive": _jsonable(meta)})
-        table = pa.Table.from_arrays([pa.array(getattr(self, n)) for n in VARIABLES],
-                                     schema=schema)
+        # from_buffers, not pa.array: pa.array(ndarray) imports pandas (~0.5 s of a CLI run)
+        cols = [np.ascontiguousarray(getattr(self, n), dtype=np.float64) for n in VARIABLES]
+        table = pa.Table.from_arrays(
+            [pa.Array.from_buffers(pa.float64(), len(c), [None, pa.py_buffer(c)]) for c in cols],
+            schema=schema)
         pq.write_table(table, tmp)
 
     def _write_csv(self, tmp: Path) -> None:

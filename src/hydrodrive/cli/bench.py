@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -224,6 +225,41 @@ def sweep(
     out = run(n=n, workers=counts, sample=sample,
               progress=lambda what: typer.echo(f"running: {what}", err=True))
     print_report(out, fmt, typer.echo)
+
+
+@bench_app.command("startup")
+def startup(
+    repeats: int = typer.Option(5, "--repeats", help="Timed rounds (after a warm-up round)."),
+    only: Annotated[list[str] | None, typer.Option(
+        "--only", help="help, check, simulate or run (repeatable); default all.",
+        show_default=False)] = None,
+    src: Annotated[Path | None, typer.Option(
+        "--src", help="Time this source tree (put first on PYTHONPATH) instead of the "
+        "installed hydrodrive: an older checkout's src/ for a before/after comparison.",
+        show_default=False)] = None,
+    fmt: str = typer.Option("table", "--format", help="table, csv or json."),
+) -> None:
+    """Start-up: --help, check, a fresh simulate() and run, each in a new process, best of N."""
+    from hydrodrive.bench.startup import TARGETS, run
+    from hydrodrive.cli.xfactor import _check_format, emit
+    from hydrodrive.errors import ParameterError
+
+    _check_format(fmt)
+    if repeats < 1:
+        raise ParameterError("--repeats", repeats, "must be an integer >= 1")
+    for name in only or ():
+        if name not in TARGETS:
+            raise ParameterError("--only", name, "must be one of " + ", ".join(TARGETS))
+    if src is not None and not (src / "hydrodrive" / "__init__.py").is_file():
+        raise ParameterError("--src", str(src), "must be a folder holding hydrodrive/")
+    rows = run(repeats=repeats, names=only or None, src=src,
+               progress=lambda what: typer.echo(f"running: {what}", err=True))
+    load = rows[0]["load_average"] if rows else None
+    cols = [("name", "command", ""), ("best_s", "best s", ".3f"),
+            ("median_s", "median s", ".3f"), ("worst_s", "worst s", ".3f"),
+            ("target_s", "target s", ".1f"), ("met", "met", "")]
+    emit(rows, cols, fmt, f"hydrodrive bench startup (fresh processes, best of {repeats}; "
+         f"1-min load average {load if load is None else format(load, '.2f')})")
 
 
 app.add_typer(bench_app, name="bench")

@@ -90,10 +90,14 @@ def run(
         "--force", help="Replace an existing output folder.")] = False,
     quiet: Annotated[bool, typer.Option(
         "--quiet", "-q", help="No progress bar, no summary.")] = False,
+    figure: Annotated[str, typer.Option(
+        "--figure", help="Figure files to write, comma-separated: png, svg, pdf (e.g. "
+        "--figure png,svg), or none.")] = "png",
 ) -> None:
-    """Simulate a scenario; write the time series, figure.png/.svg and summary.json."""
+    """Simulate a scenario; write the time series, figure.png and summary.json."""
     from hydrodrive.scenario import load_scenario
 
+    formats = _figure_formats(figure)
     sc = load_scenario(scenario, _overrides(sets, model, x_factor))
     out = output if output is not None else Path("out") / scenario.stem
     written: list[str] = []
@@ -103,8 +107,8 @@ def run(
                 # shown once, below, as "warning: ..." lines; kept in summary.json
                 warnings.simplefilter("ignore", ModelValidityWarning)
                 result = sc.run(progress=progress)
-            with _Stages(quiet, len(result)) as stage:
-                written = _write_all(claim.tmp, result, sc, fmt.value, out, stage)
+            with _Stages(quiet, len(result), len(formats)) as stage:
+                written = _write_all(claim.tmp, result, sc, fmt.value, out, stage, formats)
                 stage("moving the files into place")
                 claim.commit(written)
         except OSError as exc:
@@ -125,62 +129,65 @@ def _claim(out: Path, force: bool) -> Any:
         raise _fs_error("output", out, exc) from None
 
 
+#: figure formats ``run --figure`` accepts
+FIGURE_FORMATS = ("png", "svg", "pdf")
+
+
+def _figure_formats(text: str) -> tuple[str, ...]:
+    """``"png,svg"`` -> ("png", "svg"); ``"none"`` -> (); anything else: ParameterError."""
+    from hydrodrive.errors import ParameterError
+
+    items = [f.strip().lower() for f in text.split(",") if f.strip()]
+    if items == ["none"]:
+        return ()
+    bad = [f for f in items if f not in FIGURE_FORMATS]
+    if bad or not items:
+        raise ParameterError("--figure", text, "a comma-separated list of "
+                             + ", ".join(FIGURE_FORMATS) + ", or none")
+    return tuple(dict.fromkeys(items))  # in order, once each
+
+
 def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path,
-               stage: Any = None) -> list[str]:
+               stage: Any = None, figures: tuple[str, ...] = ("png",)) -> list[str]:
     """Write every output file into `tmp` (each one atomically); return their names.
-    ``stage(label)`` is called before each step (the CLI shows it)."""
-    from hydrodrive._io import atomic_path, atomic_write_text
+    ``stage(label)`` is called before each step (the CLI shows it). The figure is built
+    once and saved in each of `figures` (png, svg, pdf)."""
+    from hydrodrive._io import atomic_write_text
 
     stage = stage or (lambda label: None)
     series = _FILES[fmt]
     stage(f"writing {series}")
     result.save(tmp / series, format=fmt)
-    stage("drawing figure.png")
-    fig = _plot_view(result).plot(tmp / "figure.png")
-    stage("writing figure.svg")
-    with atomic_path(tmp / "figure.svg") as p:
-        fig.savefig(p, format="svg")
-    files = [series, "figure.png", "figure.svg", "summary.json"]
+    files = [series]
+    fig = None
+    for ext in figures:
+        name = f"figure.{ext}"
+        if fig is None:
+            stage(f"drawing {name}")
+            fig = result.plot(tmp / name)
+        else:
+            from hydrodrive.figure import save
+
+            stage(f"writing {name}")
+            save(fig, tmp / name)
+        files.append(name)
+    files.append("summary.json")
     stage("writing summary.json")
     atomic_write_text(tmp / "summary.json", _summary_json(result, sc, files, out))
     return files
 
 
-#: most samples drawn in figure.png/.svg; longer results are drawn as their envelope
+#: most samples in a drawing by default (the figure itself decimates to its pixel width)
 PLOT_POINTS = 200_000
 
 
 def _plot_view(result: Any, max_points: int = PLOT_POINTS) -> Any:
-    """`result` reduced to at most about `max_points` samples for drawing: each bucket of k
-    consecutive samples becomes two, the minimum and the maximum of every series in the
-    order they occur (at the bucket's first and last time), so that no peak is lost.
-    A 3,600-s run at 0.1 ms (36 million samples) is drawn from 200,000 points instead of
-    exhausting memory in matplotlib; the files keep every sample."""
-    import dataclasses
+    """`result` reduced to its min/max envelope of about `max_points` samples
+    (:func:`hydrodrive.figure.envelope`, which ``Result.plot`` applies at the figure's
+    pixel width)."""
+    from hydrodrive.figure import envelope
 
-    import numpy as np
-
-    n = len(result)
-    k = -(-2 * n // max_points)  # ceil
-    if k <= 2:
-        return result
-    nb = n // k
-    m = nb * k
-    t = result.t
-    t_out = np.concatenate([np.stack([t[:m:k], t[k - 1:m:k]], axis=1).ravel(), t[m:]])
-    changes = {"t": t_out}
-    for f in dataclasses.fields(result):
-        a = getattr(result, f.name)
-        if f.name == "t" or not (isinstance(a, np.ndarray) and a.shape == (n,)):
-            continue
-        b = a[:m].reshape(nb, k)
-        lo = np.argmin(np.where(np.isnan(b), np.inf, b), axis=1)
-        hi = np.argmax(np.where(np.isnan(b), -np.inf, b), axis=1)
-        rows = np.arange(nb)
-        first, last = np.minimum(lo, hi), np.maximum(lo, hi)
-        pair = np.stack([b[rows, first], b[rows, last]], axis=1).ravel()
-        changes[f.name] = np.concatenate([pair, a[m:]])
-    return dataclasses.replace(result, **changes)
+    return envelope(result, max_points)
 
 
 def _summary_json(result: Any, sc: Any, files: list[str], out: Path) -> str:
@@ -207,25 +214,31 @@ def _summary_json(result: Any, sc: Any, files: list[str], out: Path) -> str:
 
 
 class _Progress:
-    """``progress(t_done, t_end)`` callback: a rich bar on stderr once a run takes > 0.5 s."""
+    """``progress(t_done, t_end)`` callback: a rich bar on stderr once the integration has
+    taken more than ``delay`` (0.5 s)."""
 
     delay = 0.5
 
     def __init__(self, quiet: bool) -> None:
         self.quiet = quiet
-        self.t0 = time.perf_counter()
+        self.t0: float | None = None
         self.bar: Any = None
         self.task: Any = None
 
     def __enter__(self) -> _Progress:
-        self.t0 = time.perf_counter()
         return self
 
     def __call__(self, t_done: float, t_end: float) -> None:
         if self.quiet:
             return
         if self.bar is None:
-            if time.perf_counter() - self.t0 < self.delay:
+            # the clock starts at the first call, when the integration starts: loading the
+            # numba cache before it is not progress, and a bar flashed over a run that
+            # then ends at once only costs rich's import
+            now = time.perf_counter()
+            if self.t0 is None:
+                self.t0 = now
+            if now - self.t0 < self.delay:
                 return
             from rich.console import Console
             from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -250,10 +263,11 @@ class _Stages:
     writing to take a while (more than ``min_samples``)."""
 
     min_samples = 200_000
-    steps = 5  # the four stages of _write_all and the move into place
 
-    def __init__(self, quiet: bool, n_samples: int) -> None:
+    def __init__(self, quiet: bool, n_samples: int, n_figures: int = 1) -> None:
         self.show = not quiet and n_samples > self.min_samples
+        # the stages of _write_all (series, each figure, summary) and the move into place
+        self.steps = 3 + n_figures
         self.bar: Any = None
         self.task: Any = None
         self.done = 0

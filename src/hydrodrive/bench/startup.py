@@ -1,0 +1,115 @@
+"""Start-up benchmark (timing, not tests): ``hydrodrive bench startup``.
+
+What a user waits for, each in a fresh Python process (so imports and the numba cache load
+count), the best of ``repeats`` wall times:
+
+* ``help`` — ``hydrodrive --help``;
+* ``check`` — ``hydrodrive check examples/square.toml``;
+* ``simulate`` — ``python -c "import hydrodrive as hd; hd.simulate(...)"``: the square
+  example's drive and command (moog76-102, square 5 V at 1 Hz, 2 s, 0.5-ms output);
+* ``run`` — ``hydrodrive run examples/square.toml -o OUT --force`` (time series, PNG figure,
+  summary).
+
+The commands are timed in turn, round after round (not all repeats of one, then the next),
+so that a change in the machine's load spreads over all of them. The first round warms the
+numba cache and the file-system cache and is not counted. Targets (docs/benchmarks.md,
+"Start-up"): help and check ≤ 0.5 s, simulate ≤ 1.2 s, run ≤ 1.5 s with a warm cache.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+__all__ = ["TARGETS", "commands", "run"]
+
+#: target wall time of each command [s]
+TARGETS = {"help": 0.5, "check": 0.5, "simulate": 1.2, "run": 1.5}
+
+_SIMULATE = (
+    "import hydrodrive as hd; "
+    "hd.simulate(hd.presets.moog76_102(), hd.commands.square(5.0, 1.0), 2.0, output_dt=5e-4)"
+)
+
+
+def _examples() -> Path:
+    """The repository's examples/ folder (beside src/)."""
+    return Path(__file__).resolve().parents[3] / "examples"
+
+
+def commands(out: Path, scenario: Path | None = None) -> dict[str, list[str]]:
+    """The timed command lines, by name; ``out`` is the run's output folder."""
+    scenario = scenario or _examples() / "square.toml"
+    cli = [sys.executable, "-m", "hydrodrive"]
+    return {
+        "help": [*cli, "--help"],
+        "check": [*cli, "check", str(scenario)],
+        "simulate": [sys.executable, "-c", _SIMULATE],
+        "run": [*cli, "run", str(scenario), "-o", str(out), "--force"],
+    }
+
+
+def _time(cmd: list[str], env: dict[str, str]) -> float:
+    """Wall time [s] of one subprocess; a failing command raises RuntimeError."""
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                          text=True, check=False)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} exited with {proc.returncode}: "
+                           f"{proc.stderr.strip()[-500:]}")
+    return wall
+
+
+def run(repeats: int = 5, names: list[str] | None = None, src: Path | None = None,
+        progress: Any = None) -> list[dict[str, Any]]:
+    """Time each command `repeats` times in fresh processes; one row per command.
+
+    Parameters
+    ----------
+    repeats : int
+        Counted rounds (after one warm-up round).
+    names : list of str, optional
+        Commands to time (``help``, ``check``, ``simulate``, ``run``); default all.
+    src : path, optional
+        A source tree to time instead of the installed hydrodrive (put first on
+        ``PYTHONPATH``), e.g. an older checkout's ``src/`` for a before/after comparison.
+    progress : callable, optional
+        ``progress(text)`` before each round.
+
+    Returns
+    -------
+    list of dict
+        ``name``, ``best_s``, ``median_s``, ``worst_s`` [s], ``repeats``, ``target_s`` [s],
+        ``met`` (best ≤ target), ``load_average`` (the machine's 1-minute load at the end).
+    """
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = os.pathsep.join(
+            [str(Path(src).resolve()), *filter(None, [env.get("PYTHONPATH")])])
+    with tempfile.TemporaryDirectory(prefix="hydrodrive-bench-") as tmp:
+        cmds = commands(Path(tmp) / "out")
+        chosen = names or list(cmds)
+        times: dict[str, list[float]] = {n: [] for n in chosen}
+        for k in range(repeats + 1):
+            if progress is not None:
+                progress("warm-up round" if k == 0 else f"round {k} of {repeats}")
+            for name in chosen:
+                wall = _time(cmds[name], env)
+                if k > 0:
+                    times[name].append(wall)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    rows = []
+    for name in chosen:
+        ts = sorted(times[name])
+        rows.append({
+            "name": name, "best_s": ts[0], "median_s": ts[len(ts) // 2], "worst_s": ts[-1],
+            "repeats": repeats, "target_s": TARGETS[name], "met": ts[0] <= TARGETS[name],
+            "load_average": load,
+        })
+    return rows

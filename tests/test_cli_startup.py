@@ -152,3 +152,22 @@ def test_legends_fit_inside_the_figure() -> None:
     assert legends
     for leg in legends:
         assert leg.get_window_extent(renderer).x1 <= width + 0.5
+
+
+def test_bench_startup_times_fresh_processes(capsys) -> None:
+    """One round of `hydrodrive bench startup` on --help, against the same tree as a
+    baseline: every row carries its times, its target and the before/after ratio."""
+    code, out, err = cli(["bench", "startup", "--repeats", "1", "--only", "help",
+                          "--baseline", SRC, "--format", "json"], capsys)
+    assert code == 0, err
+    (row,) = json.loads(out)
+    assert row["name"] == "help" and row["target_s"] == 0.5
+    assert 0.0 < row["best_s"] <= row["worst_s"] and row["baseline_best_s"] > 0.0
+    assert row["speedup"] == pytest.approx(row["baseline_best_s"] / row["best_s"])
+
+
+@pytest.mark.parametrize("args", [["--only", "import"], ["--repeats", "0"],
+                                  ["--baseline", "/nonexistent/src"]])
+def test_bench_startup_refuses_bad_options(args: list[str], capsys) -> None:
+    code, _, err = cli(["bench", "startup", *args], capsys)
+    assert code == 2 and args[0] in err and "Traceback" not in err

@@ -66,8 +66,22 @@ def _time(cmd: list[str], env: dict[str, str]) -> float:
     return wall
 
 
+def _env(src: Path | None) -> dict[str, str]:
+    """The environment of a timed process: `src` (if given) first on PYTHONPATH."""
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = os.pathsep.join(
+            [str(Path(src).resolve()), *filter(None, [env.get("PYTHONPATH")])])
+    return env
+
+
+def _stats(ts: list[float]) -> tuple[float, float, float]:
+    ts = sorted(ts)
+    return ts[0], ts[len(ts) // 2], ts[-1]
+
+
 def run(repeats: int = 5, names: list[str] | None = None, src: Path | None = None,
-        progress: Any = None) -> list[dict[str, Any]]:
+        progress: Any = None, baseline: Path | None = None) -> list[dict[str, Any]]:
     """Time each command `repeats` times in fresh processes; one row per command.
 
     Parameters
@@ -81,35 +95,46 @@ def run(repeats: int = 5, names: list[str] | None = None, src: Path | None = Non
         ``PYTHONPATH``), e.g. an older checkout's ``src/`` for a before/after comparison.
     progress : callable, optional
         ``progress(text)`` before each round.
+    baseline : path, optional
+        A second source tree timed in the same rounds, each command right after the
+        other tree's (before/after pairs, alternating, in one sitting).
 
     Returns
     -------
     list of dict
         ``name``, ``best_s``, ``median_s``, ``worst_s`` [s], ``repeats``, ``target_s`` [s],
-        ``met`` (best ≤ target), ``load_average`` (the machine's 1-minute load at the end).
+        ``met`` (best ≤ target), ``load_average`` (the machine's 1-minute load at the end);
+        with a `baseline`, also ``baseline_best_s``, ``baseline_median_s`` [s] and
+        ``speedup`` (baseline best / best).
     """
-    env = dict(os.environ)
-    if src is not None:
-        env["PYTHONPATH"] = os.pathsep.join(
-            [str(Path(src).resolve()), *filter(None, [env.get("PYTHONPATH")])])
+    trees = {"": _env(src)}
+    if baseline is not None:
+        trees["baseline_"] = _env(baseline)
     with tempfile.TemporaryDirectory(prefix="hydrodrive-bench-") as tmp:
         cmds = commands(Path(tmp) / "out")
         chosen = names or list(cmds)
-        times: dict[str, list[float]] = {n: [] for n in chosen}
+        times: dict[str, list[float]] = {t + n: [] for t in trees for n in chosen}
         for k in range(repeats + 1):
             if progress is not None:
                 progress("warm-up round" if k == 0 else f"round {k} of {repeats}")
             for name in chosen:
-                wall = _time(cmds[name], env)
-                if k > 0:
-                    times[name].append(wall)
+                order = list(trees.items())
+                if k % 2:  # alternate which tree goes first
+                    order.reverse()
+                for tag, env in order:
+                    wall = _time(cmds[name], env)
+                    if k > 0:
+                        times[tag + name].append(wall)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     rows = []
     for name in chosen:
-        ts = sorted(times[name])
-        rows.append({
-            "name": name, "best_s": ts[0], "median_s": ts[len(ts) // 2], "worst_s": ts[-1],
-            "repeats": repeats, "target_s": TARGETS[name], "met": ts[0] <= TARGETS[name],
-            "load_average": load,
-        })
+        best, median, worst = _stats(times[name])
+        row = {"name": name, "best_s": best, "median_s": median, "worst_s": worst,
+               "repeats": repeats, "target_s": TARGETS[name], "met": best <= TARGETS[name],
+               "load_average": load}
+        if baseline is not None:
+            b_best, b_median, _ = _stats(times["baseline_" + name])
+            row.update(baseline_best_s=b_best, baseline_median_s=b_median,
+                       speedup=b_best / best)
+        rows.append(row)
     return rows

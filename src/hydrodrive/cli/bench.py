@@ -237,6 +237,10 @@ def startup(
         "--src", help="Time this source tree (put first on PYTHONPATH) instead of the "
         "installed hydrodrive: an older checkout's src/ for a before/after comparison.",
         show_default=False)] = None,
+    baseline: Annotated[Path | None, typer.Option(
+        "--baseline", help="Also time this source tree (an older checkout's src/) in the "
+        "same rounds, alternating with the timed one: before/after in one sitting.",
+        show_default=False)] = None,
     fmt: str = typer.Option("table", "--format", help="table, csv or json."),
 ) -> None:
     """Start-up: --help, check, a fresh simulate() and run, each in a new process, best of N."""
@@ -250,14 +254,19 @@ def startup(
     for name in only or ():
         if name not in TARGETS:
             raise ParameterError("--only", name, "must be one of " + ", ".join(TARGETS))
-    if src is not None and not (src / "hydrodrive" / "__init__.py").is_file():
-        raise ParameterError("--src", str(src), "must be a folder holding hydrodrive/")
-    rows = run(repeats=repeats, names=only or None, src=src,
+    for option, tree in (("--src", src), ("--baseline", baseline)):
+        if tree is not None and not (tree / "hydrodrive" / "__init__.py").is_file():
+            raise ParameterError(option, str(tree), "must be a folder holding hydrodrive/")
+    rows = run(repeats=repeats, names=only or None, src=src, baseline=baseline,
                progress=lambda what: typer.echo(f"running: {what}", err=True))
     load = rows[0]["load_average"] if rows else None
     cols = [("name", "command", ""), ("best_s", "best s", ".3f"),
             ("median_s", "median s", ".3f"), ("worst_s", "worst s", ".3f"),
             ("target_s", "target s", ".1f"), ("met", "met", "")]
+    if baseline is not None:
+        cols[4:4] = [("baseline_best_s", "baseline best s", ".3f"),
+                     ("baseline_median_s", "baseline median s", ".3f"),
+                     ("speedup", "× faster", ".2f")]
     emit(rows, cols, fmt, f"hydrodrive bench startup (fresh processes, best of {repeats}; "
          f"1-min load average {load if load is None else format(load, '.2f')})")
 

@@ -171,3 +171,16 @@ def test_bench_startup_times_fresh_processes(capsys) -> None:
 def test_bench_startup_refuses_bad_options(args: list[str], capsys) -> None:
     code, _, err = cli(["bench", "startup", *args], capsys)
     assert code == 2 and args[0] in err and "Traceback" not in err
+
+
+def test_wide_tick_labels_get_room_left_of_the_panels() -> None:
+    """Tick labels such as "−0.0025" push the panels right (the fixed layout measures them)."""
+    narrow = _long_result(2001).plot()
+    res = _long_result(2001)
+    res.u[:] = np.linspace(-0.0025, 0.0025, len(res))  # command panel: 7-character labels
+    wide = res.plot()
+    assert wide.axes[0].get_position().x0 > narrow.axes[0].get_position().x0
+    wide.canvas.draw()
+    renderer = wide.canvas.get_renderer()
+    assert all(t.get_window_extent(renderer).x0 >= 0 for t in wide.axes[0].get_yticklabels())
+    assert wide.axes[0].yaxis.label.get_window_extent(renderer).x0 >= 0

@@ -364,6 +364,8 @@ def save(fig: Any, path: Any) -> None:
 #: fixed margins [in]: left (tick labels and y label), bottom (x tick labels and label),
 #: top (the two-line title), gap between panels, and the space past the widest legend
 _LEFT, _BOTTOM, _TOP, _GAP, _PAD = 0.78, 0.5, 0.5, 0.17, 0.06
+#: the y label and tick pads [in], and the width of one tick-label character [in] (10 pt)
+_LABEL, _CHAR = 0.36, 0.09
 
 
 def _place(fig: Any, state: dict) -> None:
@@ -373,7 +375,12 @@ def _place(fig: Any, state: dict) -> None:
     renderer = fig.canvas.get_renderer()
     width, height = fig.get_size_inches()
     dpi = fig.dpi
-    axes_width = width - _LEFT - _PAD  # no legend
+    # wide y tick labels (e.g. "−0.0025") need more room left of the panels
+    chars = max(len(text) for a in state["panels"].values()
+                for text in [*a.yaxis.get_major_formatter().format_ticks(
+                    a.yaxis.get_majorticklocs()), ""])
+    left = max(_LEFT, _LABEL + _CHAR * chars)
+    axes_width = width - left - _PAD  # no legend
     for a in state["panels"].values():
         leg = a.get_legend()
         if leg is None:
@@ -381,9 +388,9 @@ def _place(fig: Any, state: dict) -> None:
         anchor = leg.get_bbox_to_anchor()  # in display units, from the axes' current size
         frac = (anchor.x0 - a.bbox.x0) / max(a.bbox.width, 1.0)  # 1.01 or 1.1
         w = leg.get_window_extent(renderer).width / dpi
-        axes_width = min(axes_width, (width - _LEFT - _PAD - w) / frac)
+        axes_width = min(axes_width, (width - left - _PAD - w) / frac)
     n = len(state["panels"])
     panel = (height - _BOTTOM - _TOP - _GAP * (n - 1)) / n
-    fig.subplots_adjust(left=_LEFT / width, right=(_LEFT + max(axes_width, 1.0)) / width,
+    fig.subplots_adjust(left=left / width, right=(left + max(axes_width, 1.0)) / width,
                         bottom=_BOTTOM / height, top=1.0 - _TOP / height,
                         hspace=_GAP / panel)

@@ -70,9 +70,7 @@ def test_run_does_not_import_pandas_or_rich(tmp_path: Path) -> None:
     loaded = imported_by(["run", str(EXAMPLES / "square.toml"), "-o", str(tmp_path / "o"),
                           *SHORT])
     assert "pandas" not in loaded and "rich" not in loaded
-    assert (tmp_path / "o" / "figure.png").read_bytes()[:4] == b"\x89PNG"
-    # drawn by the forked helper: matplotlib stays out of the main process
-    assert "matplotlib" not in loaded or not hasattr(os, "fork")
+    assert "matplotlib" in loaded  # the PNG is drawn
 
 
 def test_help_lists_whole_first_sentences(capsys, monkeypatch) -> None:
@@ -186,58 +184,3 @@ def test_wide_tick_labels_get_room_left_of_the_panels() -> None:
     renderer = wide.canvas.get_renderer()
     assert all(t.get_window_extent(renderer).x0 >= 0 for t in wide.axes[0].get_yticklabels())
     assert wide.axes[0].yaxis.label.get_window_extent(renderer).x0 >= 0
-
-
-def test_figure_helper_draws_the_same_png(tmp_path: Path, capsys, monkeypatch) -> None:
-    """The forked helper and the main process draw byte-identical files."""
-    from hydrodrive.cli import run as run_module
-
-    scen = EXAMPLES / "square.toml"
-    for painter, name in ((True, "helper"), (False, "here")):
-        monkeypatch.setattr(run_module, "PAINTER", painter)
-        code, _, err = cli(["run", scen, "-o", tmp_path / name, "-q", *SHORT,
-                            "--figure", "png,svg"], capsys)
-        assert code == 0, err
-    png = [(tmp_path / d / "figure.png").read_bytes() for d in ("helper", "here")]
-    assert png[0] == png[1]  # (SVGs differ: their creation time and clip-path ids)
-    svg = [(tmp_path / d / "figure.svg").read_text() for d in ("helper", "here")]
-    assert len(svg[0]) == len(svg[1])
-
-
-def test_figure_helper_errors_reach_the_user(tmp_path: Path, capsys, monkeypatch) -> None:
-    """A full disk while the helper draws: exit code 2, the message, nothing half-written."""
-    from hydrodrive.cli import _painter
-    from hydrodrive.result import Result
-
-    started = []
-    real_start = _painter.Painter.start.__func__
-
-    def start(cls):
-        p = real_start(cls)
-        started.append(p is not None)
-        return p
-
-    def full(self, *args, **kwargs):
-        raise OSError(28, "No space left on device")
-
-    monkeypatch.setattr(_painter.Painter, "start", classmethod(start))
-    monkeypatch.setattr(Result, "plot", full)  # inherited by the forked helper
-    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "o", "-q", *SHORT],
-                       capsys)
-    assert code == 2 and "No space left on device" in err
-    assert not (tmp_path / "o").exists() and os.listdir(tmp_path) == []
-    assert started  # the helper path was taken (or refused, where forking is unsafe)
-
-
-def test_a_dead_figure_helper_falls_back_to_drawing_here(tmp_path: Path, capsys,
-                                                         monkeypatch) -> None:
-    from hydrodrive.cli import _painter
-
-    def dies(inbox: int, outbox: int) -> None:
-        raise RuntimeError("cannot import matplotlib")
-
-    monkeypatch.setattr(_painter, "_child", dies)
-    code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "o", "-q", *SHORT],
-                       capsys)
-    assert code == 0, err
-    assert (tmp_path / "o" / "figure.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -34,9 +34,6 @@ __all__ = [
 PANELS = ("command", "spool", "pressure", "velocity", "position", "error")
 _STYLES = ("-", "--", ":", "-.")
 _ATTR = "_hydrodrive_panels"  # Figure attribute: {panel: Axes}, plus the run count
-#: figure width [in], and in pixels at matplotlib's default 100 dpi
-WIDTH = 10.0
-PIXELS = int(WIDTH * 100)
 #: drawn samples per pixel column of the figure (a min and a max for each half column)
 POINTS_PER_PIXEL = 4
 #: lines with more points than this are rasterised in SVG and PDF (small files, fast to open)
@@ -232,7 +229,7 @@ def _panels(result: Any, ax: Any, show_x: bool):
         names = PANELS if closed else PANELS[:-1]
         # a fixed layout (_place), not layout="constrained": that one measures every tick
         # label and legend on each save, about a third of the time a PNG takes
-        fig = Figure(figsize=(WIDTH, 1.7 * len(names) + 1.2))
+        fig = Figure(figsize=(10.0, 1.7 * len(names) + 1.2))
         FigureCanvasAgg(fig)
         axes = fig.subplots(len(names), 1, sharex=True)
         panels = dict(zip(names, axes, strict=True))

@@ -102,22 +102,17 @@ def run(
     out = output if output is not None else Path("out") / scenario.stem
     written: list[str] = []
     with _claim(out, force) as claim:
-        painter = _start_painter(formats)
         try:
             with _Progress(quiet) as progress, warnings.catch_warnings():
                 # shown once, below, as "warning: ..." lines; kept in summary.json
                 warnings.simplefilter("ignore", ModelValidityWarning)
                 result = sc.run(progress=progress)
             with _Stages(quiet, len(result), len(formats)) as stage:
-                written = _write_all(claim.tmp, result, sc, fmt.value, out, stage, formats,
-                                     painter)
+                written = _write_all(claim.tmp, result, sc, fmt.value, out, stage, formats)
                 stage("moving the files into place")
                 claim.commit(written)
         except OSError as exc:
             raise _fs_error("output", out, exc) from None
-        finally:
-            if painter is not None:
-                painter.close()
     if not quiet:
         _report(result, out, written)
     for note in result.meta.get("warnings", []):
@@ -152,55 +147,31 @@ def _figure_formats(text: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(items))  # in order, once each
 
 
-#: draw the figure in a forked helper beside the simulation (hydrodrive.cli._painter)
-PAINTER = True
-
-
-def _start_painter(figures: tuple[str, ...]) -> Any:
-    """The forked figure helper, or None (no figures, PAINTER off, or not safe here)."""
-    if not figures or not PAINTER:
-        return None
-    from hydrodrive.cli._painter import Painter
-
-    return Painter.start()
-
-
 def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path,
-               stage: Any = None, figures: tuple[str, ...] = ("png",),
-               painter: Any = None) -> list[str]:
+               stage: Any = None, figures: tuple[str, ...] = ("png",)) -> list[str]:
     """Write every output file into `tmp` (each one atomically); return their names.
     ``stage(label)`` is called before each step (the CLI shows it). The figure is built
-    once and saved in each of `figures` (png, svg, pdf): by the `painter` helper process
-    while the time series is written, when there is one."""
+    once and saved in each of `figures` (png, svg, pdf)."""
     from hydrodrive._io import atomic_write_text
 
     stage = stage or (lambda label: None)
     series = _FILES[fmt]
-    names = [f"figure.{ext}" for ext in figures]
-    if painter is not None and names and not painter.draw(result, [tmp / n for n in names]):
-        painter = None  # the helper died: draw here
     stage(f"writing {series}")
     result.save(tmp / series, format=fmt)
-    if painter is not None and names:
-        stage(f"drawing {names[0]}")
-        try:
-            painter.wait()
-        except EOFError:  # the helper died (it could not import matplotlib?): draw here
-            painter = None
-        for n in names[1:]:
-            stage(f"writing {n}")
-    if painter is None:
-        fig = None
-        for n in names:
-            if fig is None:
-                stage(f"drawing {n}")
-                fig = result.plot(tmp / n)
-            else:
-                from hydrodrive.figure import save
+    files = [series]
+    fig = None
+    for ext in figures:
+        name = f"figure.{ext}"
+        if fig is None:
+            stage(f"drawing {name}")
+            fig = result.plot(tmp / name)
+        else:
+            from hydrodrive.figure import save
 
-                stage(f"writing {n}")
-                save(fig, tmp / n)
-    files = [series, *names, "summary.json"]
+            stage(f"writing {name}")
+            save(fig, tmp / name)
+        files.append(name)
+    files.append("summary.json")
     stage("writing summary.json")
     atomic_write_text(tmp / "summary.json", _summary_json(result, sc, files, out))
     return files

@@ -18,6 +18,13 @@ def _rig(**changes):
     return hd.presets.moog76_102().replace(**changes)
 
 
+# "Zero" dead volumes: Drive refuses v0 <= ps*a1*a2/endstop_stiffness (the end stop's static
+# squeeze), so the test takes 1e-14 m^3 behind a 1e16 N/m stop (squeeze ~5e-15 m^3). Against
+# the swept volumes A*x ~ 1e-4 m^3 that changes omega_h by ~1e-10 relative, far below the
+# tolerances asserted; the end stop acts only at the stroke's ends, outside the positions used.
+NO_DEAD = {"cylinder.v01": 1e-14, "cylinder.v02": 1e-14, "cylinder.endstop_stiffness": 1e16}
+
+
 def _rel(a, b):
     return abs(a - b) / abs(b)
 
@@ -84,7 +91,7 @@ def test_natural_frequency_minimum_without_dead_volumes():
     """Zero dead volumes, one bulk modulus: ω_h² = B/m·(A1/x + A2/(L−x)) is lowest at
     x/L = √γ/(1+√γ) (Jelali & Kroll §4.3). p_cav = −1 Pa makes the gas nuclei's
     softening α·(−p_cav)·B/p² negligible (1e-9), i.e. B constant."""
-    d = _rig(**{"cylinder.v01": 0.0, "cylinder.v02": 0.0, "fluid.p_cav": -1.0})
+    d = _rig(**NO_DEAD, **{"fluid.p_cav": -1.0})
     g, L = d.gamma, d.cylinder.stroke
     nf = hd.natural_frequency(d)
     assert abs(nf.x_min - L * math.sqrt(g) / (1 + math.sqrt(g))) <= 1e-6 * L
@@ -99,7 +106,7 @@ def test_natural_frequency_minimum_without_dead_volumes():
 def test_natural_frequency_with_gas_nuclei_shifts_the_minimum():
     """With the default p_cav the two chambers' B differ (nuclei, docs/models.md) and the
     minimum moves by more than the 1e-6 of the test above: that test can fail."""
-    d = _rig(**{"cylinder.v01": 0.0, "cylinder.v02": 0.0})
+    d = _rig(**NO_DEAD)
     g, L = d.gamma, d.cylinder.stroke
     nf = hd.natural_frequency(d)
     assert abs(nf.x_min - L * math.sqrt(g) / (1 + math.sqrt(g))) > 1e-6 * L

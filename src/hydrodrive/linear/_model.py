@@ -4,9 +4,10 @@ Everything :mod:`hydrodrive.linear` needs from the simulator's model — linking
 :class:`~hydrodrive.params.Drive` into the packed arrays, evaluating the compiled right-hand
 side and outputs, the names and indices of the states, the port-area corners — is reached
 through :class:`Plant` here, so that a redesign of :mod:`hydrodrive.models` only changes this
-file. The functions evaluated are the simulator's own compiled kernels
-(:func:`hydrodrive.models.rhs.rhs` and :func:`~hydrodrive.models.rhs.outputs`), so the linear
-model is the linearisation of exactly what :func:`hydrodrive.simulate` integrates.
+file. The functions evaluated are the simulator's own compiled assembly
+(:func:`hydrodrive.models.system.build` → ``System.rhs`` and the assembly's
+``outputs_many``, docs/architecture.md), so the linear model is the linearisation of
+exactly what :func:`hydrodrive.simulate` integrates.
 
 States of the linear model (SI), in this order:
 
@@ -63,13 +64,29 @@ class Constants:
 
 def _models():
     """The model package, imported on first use (it loads numba)."""
-    from hydrodrive.models import layout, rhs, system
+    from hydrodrive.models import system
+    from hydrodrive.models.components import cylinder, fluid, load
 
-    return layout, rhs, system
+    return system, cylinder, fluid, load
+
+
+#: Spool-stage chains the linear model supports (``Valve.chain``) and the names of their
+#: states, in order: the chain's ``(component, state)`` pairs → linear state names.
+_CHAINS = {
+    ("lag",): ((("lag", "xs"), "xs"),),
+    ("second-order",): ((("second-order", "xs"), "xs"), (("second-order", "vs"), "vs")),
+}
+#: Linear-model outputs (:data:`OUTPUTS`) → the assembly's output names.
+_OUT_NAMES = {"x": "x", "v": "v", "p1": "p1", "p2": "p2", "pl": "ple", "q1": "q1", "q2": "q2"}
 
 
 class Plant:
     """A drive linked once for evaluation at arbitrary states and constant inputs.
+
+    Built on :func:`hydrodrive.models.system.build` (docs/architecture.md): the same
+    assembly, packed parameters and compiled ``rhs`` as :func:`hydrodrive.simulate` runs,
+    with the command a constant voltage and the external force a constant parameter (the
+    two inputs of the linear model).
 
     Parameters
     ----------
@@ -87,48 +104,54 @@ class Plant:
             raise ParameterError("drive", type(drive).__name__, "must be a hydrodrive.Drive")
         if model not in MODELS:
             raise ParameterError("model", model, f"must be one of {', '.join(MODELS)}")
-        L, R, S = _models()
-        self._L, self._R = L, R
+        chain = tuple(drive.valve.chain)
+        if chain not in _CHAINS:
+            raise ParameterError(
+                "valve.stages", chain, "the linear analysis takes one spool stage: "
+                + " or ".join(repr(c) for c in _CHAINS), "-")
+        S, cyl, flu, lod = _models()
+        self._cyl, self._flu = cyl, flu
         self.drive = drive
         self.model = model
         sysm = S.build(drive, 0.0, model=model, x_factor=x_factor, x_rate=x_rate)
+        self._sys = sysm
+        lay = sysm.assembly.layout
         self._P = sysm.P.copy()
         self._IP = sysm.IP.copy()
         self._terms = sysm.terms.copy()
-        self._table = sysm.table
-        self._ctrl = sysm.ctrl
-        self._fterms, self._ftable = sysm.fterms, sysm.ftable
-        self._P[L.P_FEXT] = 0.0
-        self._IP[L.I_FSIGNAL] = 0  # the force is an input of the linear model
-        names = ["xs"]
-        idx = [L.S_XS]
-        if drive.valve.order == 2:
-            names.append("vs")
-            idx.append(L.S_VS)
-        names += ["x", "v"]
-        idx += [L.S_X, L.S_V]
+        self._args = (self._P, self._IP, self._terms, sysm.table, sysm.fterms, sysm.ftable,
+                      sysm.ctrl)
+        self._rhs = sysm.rhs
+        self._pc = lay.p0["cylinder"]
+        self._pf = lay.p0["fluid"]
+        # the force is an input of the linear model: a constant parameter, no signal
+        self._i_fext = lay.p0["load"] + lod.LOAD.param("load.force_constant")
+        self._P[self._i_fext] = 0.0
+        self._IP[lay.i0["load"] + lod.LOAD.switch("force_signal")] = 0
+        pairs = list(_CHAINS[chain]) + [(("load", "x"), "x"), (("load", "v"), "v")]
         if model == "fundamental":
-            names += ["p1", "p2"]
-            idx += [L.S_PA, L.S_PB]
+            pairs += [(("chambers", "p1"), "p1"), (("chambers", "p2"), "p2")]
         else:
-            names.append("ple")
-            idx.append(L.S_PA)
-        self.states = tuple(names)
-        self._idx = np.array(idx)
-        self.pressure_states = tuple(n for n in names if n.startswith("p"))
-        self._out_idx = np.array([L.O_POS, L.O_VEL, L.O_P1, L.O_P2, L.O_PLE, L.O_Q1, L.O_Q2])
+            pairs.append((("generalised", "ple"), "ple"))
+        self.states = tuple(name for _, name in pairs)
+        self._idx = np.array([sysm.state_index(*cs) for cs, _ in pairs])
+        self.pressure_states = tuple(n for n in self.states if n.startswith("p"))
+        outs = sysm.outputs
+        self._o = {n: outs.index(n) for n in ("X", "p1", "p2", "ple", "q1", "q2")}
+        self._out_idx = np.array([outs.index(_OUT_NAMES[n]) for n in OUTPUTS])
         cy, lo, fl, po, va, su = (drive.cylinder, drive.load, drive.fluid, drive.ports,
                                   drive.valve, drive.supply)
         self.c = Constants(
             a1=cy.a1, a2=cy.a2, gamma=cy.a1 / cy.a2, ae=0.5 * (cy.a1 + cy.a2), stroke=cy.stroke,
             mass=lo.mass, viscous=lo.viscous, coulomb=lo.coulomb, v_smooth=lo.v_smooth,
-            ps=su.ps, pt=su.pt, p_cav=fl.p_cav, p_tr=fl.p_transition, cd=fl.cd, rho=fl.rho,
-            w=po.w, laps=tuple(float(e) for e in po.edge_laps), clearance=po.radial_clearance,
-            gain=va.gain, spool_stroke=va.stroke, order=va.order,
+            ps=su.ps, pt=su.pt, p_cav=fl.p_cav, p_tr=fl.p_transition_fixed, cd=fl.cd,
+            rho=fl.rho, w=po.w, laps=tuple(float(e) for e in po.edge_laps),
+            clearance=po.radial_clearance, gain=va.gain, spool_stroke=va.stroke,
+            order=va.order,
         )
-        self._y = np.zeros(L.N_STATES)
-        self._dy = np.zeros(L.N_STATES)
-        self._out = np.zeros(L.N_OUT)
+        self._y = np.zeros(sysm.n_states)
+        self._dy = np.zeros(sysm.n_states)
+        self._t1 = np.zeros(1)
 
     # ------------------------------------------------------------------ evaluation
     def index(self, name: str) -> int:
@@ -136,17 +159,15 @@ class Plant:
         return self.states.index(name)
 
     def _load(self, z: np.ndarray, w: np.ndarray) -> None:
-        L = self._L
         self._y[:] = 0.0
         self._y[self._idx] = z
         self._terms[0, L_CONST_LEVEL] = w[0]
-        self._P[L.P_FEXT] = w[1]
+        self._P[self._i_fext] = w[1]
 
     def f(self, z, w) -> np.ndarray:
         """dz/dt [state units / s] of the compiled RHS at state ``z``, inputs ``w = (u, force)``."""
         self._load(np.asarray(z, float), np.asarray(w, float))
-        self._R.rhs(0.0, 0.0, self._y, self._P, self._IP, self._terms, self._table,
-                    self._fterms, self._ftable, self._ctrl, self._dy)
+        self._rhs(0.0, 0.0, self._y, self._args, self._dy)
         return self._dy[self._idx].copy()
 
     def h(self, z, w) -> np.ndarray:
@@ -154,22 +175,22 @@ class Plant:
         return self._all_outputs(z, w)[self._out_idx].copy()
 
     def _all_outputs(self, z, w) -> np.ndarray:
+        """Every output of the assembly (``System.outputs`` order, SI) at ``z``, ``w``."""
         self._load(np.asarray(z, float), np.asarray(w, float))
-        self._R.outputs(0.0, 0.0, self._y, self._P, self._IP, self._terms, self._table,
-                        self._ctrl, self._out)
-        return self._out
+        return self._sys.assembly.outputs_many(self._t1, self._t1, self._y[None, :],
+                                               self._args)[0]
 
     def x_factor(self, xs: float) -> float:
         """X factor [-] at spool position ``xs`` [m] (generalised model; NaN otherwise)."""
         z = np.zeros(len(self.states))
         z[0] = xs
-        return float(self._all_outputs(z, (0.0, 0.0))[self._L.O_X])
+        return float(self._all_outputs(z, (0.0, 0.0))[self._o["X"]])
 
     def chamber_pressures(self, xs: float, ple: float) -> tuple[float, float]:
         """P1, P2 [Pa] from eqs 21-22 at spool position ``xs`` [m] and PLE [Pa] (generalised)."""
         z = self._state(xs=xs, ple=ple)
         o = self._all_outputs(z, (0.0, 0.0))
-        return float(o[self._L.O_P1]), float(o[self._L.O_P2])
+        return float(o[self._o["p1"]]), float(o[self._o["p2"]])
 
     def valve_flows(self, xs: float, p1: float, p2: float) -> tuple[float, float]:
         """Valve flows Q1 into chamber 1 and Q2 out of chamber 2 [m^3/s] (eqs 6-7).
@@ -177,7 +198,7 @@ class Plant:
         Fundamental model only; the flows exclude the cross-piston leakage.
         """
         o = self._all_outputs(self._state(xs=xs, p1=p1, p2=p2), (0.0, 0.0))
-        return float(o[self._L.O_Q1]), float(o[self._L.O_Q2])
+        return float(o[self._o["q1"]]), float(o[self._o["q2"]])
 
     def load_flow(self, xs: float, ple: float) -> float:
         """Effective load flow QLE [m^3/s] (eq 26) at ``xs`` [m], PLE [Pa] (generalised).
@@ -186,7 +207,7 @@ class Plant:
         it).
         """
         o = self._all_outputs(self._state(xs=xs, ple=ple), (0.0, 0.0))
-        return float(0.5 * (1.0 + self.c.gamma) * o[self._L.O_Q2])
+        return float(0.5 * (1.0 + self.c.gamma) * o[self._o["q2"]])
 
     def _state(self, **values: float) -> np.ndarray:
         z = np.zeros(len(self.states))
@@ -200,15 +221,12 @@ class Plant:
         v1 = np.empty_like(xa)
         v2 = np.empty_like(xa)
         for i, xi in enumerate(xa):
-            v1[i], v2[i] = self._R._volumes(float(xi), self._P)
+            v1[i], v2[i] = self._cyl.volumes(float(xi), self._P, self._pc)
         return v1, v2
 
     def bulk(self, p: float) -> float:
         """Effective bulk modulus [Pa] at gauge pressure ``p`` [Pa] (as the RHS uses it)."""
-        from hydrodrive.physics.fluid import bulk_modulus
-
-        d = self.drive.fluid
-        return float(bulk_modulus(float(p), d.bulk, d.air_fraction, d.p_cav))
+        return float(self._flu.bulk(float(p), self._P, self._pf))
 
     # ------------------------------------------------------------------ smoothness
     def spool_corners(self) -> np.ndarray:
@@ -288,7 +306,7 @@ class Plant:
     def pressure_values(self, z: np.ndarray) -> tuple[float, float]:
         """Chamber pressures P1, P2 [Pa] at state ``z``."""
         o = self._all_outputs(z, (0.0, 0.0))
-        return float(o[self._L.O_P1]), float(o[self._L.O_P2])
+        return float(o[self._o["p1"]]), float(o[self._o["p2"]])
 
     def pressure_bounds(self) -> list[tuple[float, float]]:
         """Search interval [Pa] of each pressure state for the steady solver."""
@@ -299,4 +317,4 @@ class Plant:
         return [(-40.0 * span, 40.0 * span)]
 
 
-L_CONST_LEVEL = 2  # column of a constant term's level in the packed command (commands._kernels)
+L_CONST_LEVEL = 2  # column of a constant term's level in the packed command (commands.Packed)

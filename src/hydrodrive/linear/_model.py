@@ -11,7 +11,9 @@ exactly what :func:`hydrodrive.simulate` integrates.
 
 States of the linear model (SI), in this order:
 
-* ``xs`` spool position [m]; ``vs`` spool velocity [m/s] (second-order valve only);
+* ``xp`` pilot-stage position [m] (two-stage valve, ``valve.stages = ("lag",
+  "second-order")``, only); ``xs`` spool position [m]; ``vs`` spool velocity [m/s]
+  (second-order stage only);
 * ``x`` piston position [m]; ``v`` piston velocity [m/s];
 * fundamental model: ``p1``, ``p2`` chamber pressures [Pa];
   generalised model: ``ple`` effective load pressure [Pa] (paper eq 16).
@@ -75,6 +77,8 @@ def _models():
 _CHAINS = {
     ("lag",): ((("lag", "xs"), "xs"),),
     ("second-order",): ((("second-order", "xs"), "xs"), (("second-order", "vs"), "vs")),
+    ("lag", "second-order"): ((("lag", "xs"), "xp"), (("second-order", "xs"), "xs"),
+                              (("second-order", "vs"), "vs")),
 }
 #: Linear-model outputs (:data:`OUTPUTS`) → the assembly's output names.
 _OUT_NAMES = {"x": "x", "v": "v", "p1": "p1", "p2": "p2", "pl": "ple", "q1": "q1", "q2": "q2"}
@@ -105,10 +109,6 @@ class Plant:
         if model not in MODELS:
             raise ParameterError("model", model, f"must be one of {', '.join(MODELS)}")
         chain = tuple(drive.valve.chain)
-        if chain not in _CHAINS:
-            raise ParameterError(
-                "valve.stages", chain, "the linear analysis takes one spool stage: "
-                + " or ".join(repr(c) for c in _CHAINS), "-")
         S, cyl, flu, lod = _models()
         self._cyl, self._flu = cyl, flu
         self.drive = drive
@@ -136,6 +136,8 @@ class Plant:
         self.states = tuple(name for _, name in pairs)
         self._idx = np.array([sysm.state_index(*cs) for cs, _ in pairs])
         self.pressure_states = tuple(n for n in self.states if n.startswith("p"))
+        #: indices in :attr:`states` of every spool-stage position (all equal when steady)
+        self.spool_positions = tuple(i for i, n in enumerate(self.states) if n in ("xp", "xs"))
         outs = sysm.outputs
         self._o = {n: outs.index(n) for n in ("X", "p1", "p2", "ple", "q1", "q2")}
         self._out_idx = np.array([outs.index(_OUT_NAMES[n]) for n in OUTPUTS])
@@ -285,6 +287,8 @@ class Plant:
                 zs[i] = self.xs_step(val)[0]
             elif name == "vs":
                 zs[i] = c.spool_stroke * 100.0
+            elif name == "xp":  # the pilot lag's position enters linearly (eq 5, stage 2)
+                zs[i] = c.spool_stroke
             elif name == "x":
                 zs[i] = min(val, c.stroke - val, 0.5 * c.stroke)
                 if zs[i] <= 1e-6 * c.stroke:

@@ -114,13 +114,12 @@ class _Solver:
         self.force = force
         self.ip = [plant.index(n) for n in plant.pressure_states]
         self.iv = plant.index("v")
-        self.ixs = plant.index("xs")
         self.bounds = plant.pressure_bounds()
         self.clipped = False
 
     def state(self, xs: float, v: float, pressures) -> np.ndarray:
         z = np.zeros(len(self.p.states))
-        z[self.ixs] = xs
+        z[list(self.p.spool_positions)] = xs  # every spool stage at xs when steady
         z[self.p.index("x")] = self.x
         z[self.iv] = v
         for i, pv in zip(self.ip, pressures, strict=True):

@@ -129,18 +129,23 @@ def _fundamental(t, t_ref, y, args, dy, out, want, ix):
 # to no other closure (a dispatcher in a closure defeats the cache), hence one maker per
 # model, each naming its body.
 # _nrt=False: rhs allocates nothing, so it needs no reference counting (an atomic
-# incref/decref per array argument on every call otherwise).
+# incref/decref per array argument on every call otherwise). The compiled output function
+# fills arrays the caller allocates and returns nothing: a cached closure that returned a
+# new array failed to convert it to Python after a cache load ("NRT_adapt_ndarray_to_python:
+# descr is NULL", seen with two valve-stage chains in one process).
 def _compile_generalised(ix, n_out, n_states):
     @njit(cache=True, error_model="numpy", _nrt=False)
     def rhs(t, t_ref, y, args, dydt):
         _generalised(t, t_ref, y, args, dydt, dydt, False, ix)
 
     @njit(cache=True, error_model="numpy")
-    def outputs_many(ts, trefs, ys, args):
-        res = np.empty((ts.shape[0], n_out))
-        dy = np.empty(n_states)
+    def outputs_into(ts, trefs, ys, args, res, dy):
         for k in range(ts.shape[0]):
             _generalised(ts[k], trefs[k], ys[k], args, dy, res[k], True, ix)
+
+    def outputs_many(ts, trefs, ys, args):
+        res = np.empty((ts.shape[0], n_out))
+        outputs_into(ts, trefs, ys, args, res, np.empty(n_states))
         return res
 
     return rhs, outputs_many
@@ -152,11 +157,13 @@ def _compile_fundamental(ix, n_out, n_states):
         _fundamental(t, t_ref, y, args, dydt, dydt, False, ix)
 
     @njit(cache=True, error_model="numpy")
-    def outputs_many(ts, trefs, ys, args):
-        res = np.empty((ts.shape[0], n_out))
-        dy = np.empty(n_states)
+    def outputs_into(ts, trefs, ys, args, res, dy):
         for k in range(ts.shape[0]):
             _fundamental(ts[k], trefs[k], ys[k], args, dy, res[k], True, ix)
+
+    def outputs_many(ts, trefs, ys, args):
+        res = np.empty((ts.shape[0], n_out))
+        outputs_into(ts, trefs, ys, args, res, np.empty(n_states))
         return res
 
     return rhs, outputs_many
@@ -178,8 +185,9 @@ class Assembly:
     layout : Layout
     rhs : numba dispatcher
         ``rhs(t, t_ref, y, args, dydt) -> None``.
-    outputs_many : numba dispatcher
-        ``outputs_many(ts, trefs, ys, args) -> ndarray (n, len(layout.outputs))``.
+    outputs_many : callable
+        ``outputs_many(ts, trefs, ys, args) -> ndarray (n, len(layout.outputs))``, around
+        the compiled ``outputs_into(ts, trefs, ys, args, res, dy)``.
     code : int
         Position in :data:`ASSEMBLIES`.
     ix : tuple

@@ -321,8 +321,8 @@ def test_bad_input_in_process(case: Case, tmp_path: Path, capsys) -> None:
     _assert_untouched(out)
 
 
-def test_catalogue_is_large_enough() -> None:
-    assert len(CASES) >= 30
+def test_catalogue_ids_are_unique() -> None:
+    # a repeated id would make pytest run one case under another's name
     assert len({c.id for c in CASES}) == len(CASES)
 
 

@@ -36,7 +36,7 @@ from hydrodrive.scenario.units import KINDS, _Bad, _convert, check_unit, describ
 
 # ------------------------------------------------------------------------------ constants
 MODELS = ("generalised", "fundamental")
-X_FACTORS = ("exact", "quartic", "quartic-exact", "numerical")
+X_FACTORS = ("exact", "quartic", "quartic-exact", "numerical", "loaded")
 SOLVERS = ("auto", "rk45", "rosenbrock", "scipy")
 SCIPY_METHODS = ("LSODA", "Radau", "BDF", "RK45", "DOP853")
 COMPONENTS = ("valve", "ports", "fluid", "cylinder", "load", "supply")

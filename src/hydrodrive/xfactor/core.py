@@ -19,13 +19,15 @@ METHODS = tuple(METHOD_CODES)
 #: underlap's ends it is off by up to 2e-3 at every γ); "quartic" and "quartic-polished":
 #: the range of Table 2, to which eq 48 was fitted (outside it the fit's switch is off by
 #: up to 0.89 relative in X at γ = 1.1, 3.4e-2 at γ = 5; above γ = 6.1 it takes root X1
-#: over the whole underlap).
+#: over the whole underlap); "loaded": where the tests prove the loaded balance against a
+#: 40-digit solve (<= 1e-13 relative, tests/test_xfactor_loaded.py).
 VALID_GAMMA: dict[str, tuple[float, float]] = {
     "exact": (0.05, 50.0),
     "numerical": (0.05, 50.0),
     "quartic-exact": (0.5, 4.0),
     "quartic": (1.5, 4.0),
     "quartic-polished": (1.5, 4.0),
+    "loaded": (0.5, 20.0),
 }
 #: Methods whose results outside VALID_GAMMA are known to be wrong (not merely untested):
 #: a simulation refuses them there (see :func:`check_method`).
@@ -176,10 +178,14 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
     >>> round(x_factor(4.5e-6, 4.5e-6, 11.43 / 5.8), 9)
     2.637188915
     """
+    if method == "loaded":  # X then depends on the load pressure, which is not an argument
+        raise ParameterError("method", method, "needs the load pressure: use "
+                             "hydrodrive.xfactor.x_factor_loaded(av1, av2, gamma, ple, ps, pt)"
+                             "; here one of " + ", ".join(UFUNCS))
     try:
         ufunc = UFUNCS[method]
     except (KeyError, TypeError):
-        raise ParameterError("method", method, "must be one of " + ", ".join(METHODS)) from None
+        raise ParameterError("method", method, "must be one of " + ", ".join(UFUNCS)) from None
     if method != "exact":
         check_method(method, check_gamma(gamma))
     if method == "exact":

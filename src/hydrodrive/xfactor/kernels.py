@@ -25,10 +25,13 @@ import math
 
 import numba
 
+from hydrodrive.xfactor.loaded import x_loaded_kernel
 from hydrodrive.xfactor.paper import EQ48_COEFFICIENTS
 
 METHOD_CODES = {"exact": 0, "quartic": 1, "quartic-exact": 2, "numerical": 3,
-                "quartic-polished": 4}
+                "quartic-polished": 4, "loaded": 5}
+#: Code of the loaded balance (:mod:`hydrodrive.xfactor.loaded`): X depends on the load.
+LOADED = 5
 
 #: Relative bracket tolerance of the compiled Brent solve of eq 25 (4 machine epsilons).
 NUMERICAL_RTOL = 4.0 * 2.220446049250313e-16
@@ -454,8 +457,12 @@ def x_numerical(av1: float, av2: float, gamma: float) -> float:
 
 @numba.njit(cache=True)
 def x_by_method(av1: float, av2: float, gamma: float, method_code: int) -> float:
-    """X by the method with integer code ``method_code`` (see :data:`METHOD_CODES`)."""
-    if method_code == 0:
+    """X by the method with integer code ``method_code`` (see :data:`METHOD_CODES`).
+
+    "loaded" (code 5) gives its value at zero load, which is eq 25's: the exact X (the
+    generalised model calls :func:`x_by_method_loaded` with its load instead).
+    """
+    if method_code == 0 or method_code == LOADED:
         return x_exact(av1, av2, gamma)
     if method_code == 1:
         return x_quartic(av1, av2, gamma)
@@ -464,6 +471,20 @@ def x_by_method(av1: float, av2: float, gamma: float, method_code: int) -> float
     if method_code == 4:
         return x_quartic_polished(av1, av2, gamma)
     return x_numerical(av1, av2, gamma)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def x_by_method_loaded(av1: float, av2: float, gamma: float, method_code: int,
+                       c: float) -> float:
+    """X [-] by method ``method_code`` at the normalised load c = ½(1+γ)·PLE/Ps [-]
+    (PLE and Ps [Pa] relative to tank; docs/xfactor.md, "The X factor under load").
+
+    Only "loaded" reads c (:func:`hydrodrive.xfactor.loaded.x_loaded_kernel`); every other
+    method is :func:`x_by_method`, eq 25's zero-load X, whatever the load.
+    """
+    if method_code == LOADED:
+        return x_loaded_kernel(av1, av2, gamma, c)
+    return x_by_method(av1, av2, gamma, method_code)
 
 
 # --- numpy ufuncs over the kernels (the vectorised API's loop bodies) -------------------------

@@ -2,8 +2,11 @@
 
 The chamber pressures are algebraic (eqs 21-22) in PLE and X; X comes from the port openings
 (eq 25, by the method chosen with the switch ``x_method``, :mod:`hydrodrive.xfactor`). The
-switch ``x_rate`` adds the compressibility flow of the moving X (docs/models.md, "X-rate
-term"; not in the paper).
+method "loaded" solves the same flow balance with the run's own load kept, c = ½(1+γ)·PLE/Ps
+at the current PLE (:mod:`hydrodrive.xfactor.loaded`; docs/xfactor.md, "The X factor under
+load"), so that the steady state is the fundamental model's. The switch ``x_rate`` adds the
+compressibility flow of the moving X (docs/models.md, "X-rate term"; not in the paper); with
+"loaded" it differentiates the loaded X along the spool at fixed PLE.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from numba import njit
 from hydrodrive.models.component import Component
 from hydrodrive.models.components import cylinder, fluid, ports
 from hydrodrive.physics.actuator import chamber_pressures, load_flow, ple_rhs
-from hydrodrive.xfactor.kernels import x_by_method
+from hydrodrive.xfactor.kernels import LOADED, x_by_method_loaded
 
 GENERALISED = Component(
     "generalised",
@@ -33,9 +36,12 @@ _XRATE = GENERALISED.switch("x_rate")
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _x_exact_at(xs, P, pp, gamma):
+def _x_rate_at(xs, P, pp, gamma, code, c):
+    """X [-] the X-rate term differentiates at spool position xs [m]: the loaded X at the
+    fixed normalised load c [-] for "loaded", else the exact X (eq 25)."""
     a = ports.areas(xs, P, pp)
-    return x_by_method(0.5 * (a[0] + a[1]), 0.5 * (a[2] + a[3]), gamma, 0)
+    return x_by_method_loaded(0.5 * (a[0] + a[1]), 0.5 * (a[2] + a[3]), gamma,
+                              LOADED if code == LOADED else 0, c)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -56,7 +62,9 @@ def generalised_rhs(xs, dxs, x, v, y, s, P, p, pp, pf, pc, IP, i, dy):
     a_pa, a_bt, a_at, a_pb = ports.areas(xs, P, pp)
     av1 = 0.5 * (a_pa + a_bt)
     av2 = 0.5 * (a_at + a_pb)
-    X = x_by_method(av1, av2, gamma, IP[i + _XMETHOD])
+    code = IP[i + _XMETHOD]
+    c = 0.5 * (1.0 + gamma) * ple / psr  # the load of the loaded balance (docs/xfactor.md)
+    X = x_by_method_loaded(av1, av2, gamma, code, c)
     p1r, p2r = chamber_pressures(ple, X, gamma, psr)  # eqs 21-22
     p1 = pt + p1r
     p2 = pt + p2r
@@ -80,11 +88,13 @@ def generalised_rhs(xs, dxs, x, v, y, s, P, p, pp, pf, pc, IP, i, dy):
         # h = 1e-3·lap). The derivative is taken of the exact X whatever the X method: the
         # paper's quartic is off by ~1e-3 near the underlap ends (docs/xfactor.md), and the
         # 1/h of the difference would turn that into RHS noise that stalls the integrator.
+        # "loaded" is differentiated itself, at fixed PLE: dX/dt = ∂X/∂xs·dxs/dt without the
+        # ∂X/∂PLE·dPLE/dt part, which would make eq 23 implicit in dPLE/dt.
         lap = ports.largest_lap(P, pp)
         stroke = ports.spool_stroke(P, pp)
         h = 1e-3 * (lap + stroke * max(0.0, 1.0 - 100.0 * lap / stroke))
-        xp = _x_exact_at(xs + h, P, pp, gamma)
-        xm = _x_exact_at(xs - h, P, pp, gamma)
+        xp = _x_rate_at(xs + h, P, pp, gamma, code, c)
+        xm = _x_rate_at(xs - h, P, pp, gamma, code, c)
         dxdt = (xp - xm) / (2.0 * h) * dxs
     ae = P[p + _AE]
     dy[s + _PLE] = ple_rhs(qle, v, ae, gamma, v1, v2, b1, b2, psr, dxdt)  # eqs 23-24

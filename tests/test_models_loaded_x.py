@@ -106,3 +106,26 @@ def test_public_x_factor_refuses_loaded_and_range_warns() -> None:
     assert check_method("loaded", 11.43 / 5.8) == "loaded"
     with pytest.warns(ModelValidityWarning):
         check_method("loaded", 30.0)
+
+
+def test_x_rate_differentiates_the_loaded_x_at_fixed_ple() -> None:
+    # what the X-rate term's central difference evaluates along the spool (generalised.py)
+    from hydrodrive.models.components.generalised import _x_rate_at
+    from hydrodrive.models.system import build
+    from hydrodrive.physics.ports import port_areas
+    from hydrodrive.xfactor import x_factor_loaded
+
+    d = presets.moog76_102()
+    sy = build(d, 0.0, model="generalised", x_factor="loaded", x_rate=True)
+    pp = sy.assembly.layout.p0["ports"]
+    g, ps, pt = d.gamma, d.supply.ps, d.supply.pt
+    ple = 13e5
+    c = 0.5 * (1.0 + g) * ple / (ps - pt)
+    for xs in (-3e-6, -1e-6, 0.0, 2e-6, 4e-6):
+        a = port_areas(xs, d.ports.w, *d.ports.edge_laps, d.ports.radial_clearance)
+        av1, av2 = 0.5 * (a[0] + a[1]), 0.5 * (a[2] + a[3])
+        got = _x_rate_at(xs, sy.P, pp, g, METHOD_CODES["loaded"], c)
+        assert got == pytest.approx(x_factor_loaded(av1, av2, g, ple, ps, pt), rel=1e-15)
+        assert abs(got - x_factor(av1, av2, g)) > 1e-3  # not eq 25's X: the load is kept
+        for name in ("exact", "quartic", "numerical"):  # the others: the exact X, as before
+            assert _x_rate_at(xs, sy.P, pp, g, METHOD_CODES[name], c) == x_factor(av1, av2, g)

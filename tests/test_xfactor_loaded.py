@@ -119,3 +119,15 @@ def test_loaded_quartic_has_no_quadratic_factors() -> None:
         quartic(c).as_expr())[1]) for c in (0, sp.Rational(1, 5), sp.Rational(-1, 7))}
     assert degrees[0] == [2, 2]
     assert degrees[sp.Rational(1, 5)] == [4] and degrees[sp.Rational(-1, 7)] == [4]
+
+
+@pytest.mark.parametrize("gamma", [0.5, 0.8, 6.0, 20.0])
+def test_against_a_40_digit_solve_over_the_valid_range(gamma) -> None:
+    # VALID_GAMMA["loaded"] = (0.5, 20): the area ratios proven here and above
+    rng = np.random.default_rng(int(gamma * 10))
+    for _ in range(25):
+        s = float(rng.uniform(-0.95, 0.95))
+        c = float(rng.uniform(-0.25, 0.25))
+        ple = c * PS / (0.5 * (1 + gamma))
+        x = x_factor_loaded(1 + s, 1 - s, gamma, ple, PS)
+        assert x == pytest.approx(_x_loaded_mp(s, gamma, c), rel=1e-13, abs=0), (s, c)

@@ -105,10 +105,14 @@ def simulate(
         End time [s], > 0.
     model : {"generalised", "fundamental"}
         Leaney's one-pressure model (SPEC §3, eqs 21-27) or the two-chamber model (SPEC §2).
-    x_factor : {"exact", "quartic", "quartic-exact", "numerical"}
+    x_factor : {"exact", "quartic", "quartic-polished", "quartic-exact", "numerical", "loaded"}
         X-factor method of the generalised model (ignored by the fundamental one).
+        ``"loaded"`` solves the flow balance at the run's own PLE instead of eq 25's zero
+        load (docs/xfactor.md, "The X factor under load").
     x_rate : bool
-        Add the compressibility flow of the moving X to eq 23 (SPEC §3; not in the paper).
+        Add the compressibility flow of the moving X to eq 23 (docs/models.md; not in the
+        paper). With ``"loaded"`` it differentiates the loaded X along the spool at fixed
+        PLE (the ∂X/∂PLE·dPLE/dt part is left out).
     rtol : float
         Relative tolerance [-] of the local error, in [1e-13, 1e-3]
         (:mod:`hydrodrive.limits`; docs/models.md, "Numerical limits").

@@ -155,7 +155,7 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
     ------
     ParameterError
         If av1 or av2 is negative, infinite or NaN, gamma is <= 0, infinite or NaN, or the
-        method is unknown.
+        method is unknown, or "loaded" (it needs the load: :func:`x_factor_loaded`).
 
     Warns
     -----

@@ -30,8 +30,9 @@ def test_top_level_name_is_the_same_function():
 
 def test_method_codes_contract():
     assert METHOD_CODES == {"exact": 0, "quartic": 1, "quartic-exact": 2, "numerical": 3,
-                            "quartic-polished": 4}
-    assert METHODS == tuple(METHOD_CODES)
+                            "quartic-polished": 4, "loaded": 5}
+    # x_factor's methods: all but "loaded", which needs the load (x_factor_loaded)
+    assert METHODS == tuple(m for m in METHOD_CODES if m != "loaded")
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -10,7 +10,9 @@ import numpy as np
 from hydrodrive.errors import ModelValidityWarning, ParameterError
 from hydrodrive.xfactor.kernels import METHOD_CODES, UFUNCS, exact_fill, x_exact
 
-METHODS = tuple(METHOD_CODES)
+#: The methods of :func:`x_factor`: every simulator method (:data:`METHOD_CODES`) but
+#: "loaded", whose X depends on the load pressure (:func:`x_factor_loaded`).
+METHODS = tuple(UFUNCS)
 
 #: Area ratios γ = A1/A2 [-] over which each method is valid (measured; docs/xfactor.md):
 #: "exact" and "numerical": where the tests prove them against a 40-digit solve of eq 25
@@ -40,7 +42,7 @@ def check_method(method: Any, gamma: Any = None, *, refuse: bool = False) -> str
     Parameters
     ----------
     method : str
-        One of :data:`METHODS`.
+        One of :data:`METHOD_CODES` (the simulator's methods).
     gamma : float, array_like or None
         Area ratio(s) A1/A2 [-] the method will be used at; None checks the name only.
     refuse : bool
@@ -75,7 +77,7 @@ def check_method(method: Any, gamma: Any = None, *, refuse: bool = False) -> str
     hydrodrive.errors.ParameterError: x_factor = 'quartic': is valid for ... use "exact"
     """
     if not isinstance(method, str) or method not in METHOD_CODES:
-        raise ParameterError("x_factor", method, "must be one of " + ", ".join(METHODS))
+        raise ParameterError("x_factor", method, "must be one of " + ", ".join(METHOD_CODES))
     if gamma is None:
         return method
     g = np.asarray(gamma, dtype=np.float64)
@@ -181,11 +183,11 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
     if method == "loaded":  # X then depends on the load pressure, which is not an argument
         raise ParameterError("method", method, "needs the load pressure: use "
                              "hydrodrive.xfactor.x_factor_loaded(av1, av2, gamma, ple, ps, pt)"
-                             "; here one of " + ", ".join(UFUNCS))
+                             "; here one of " + ", ".join(METHODS))
     try:
         ufunc = UFUNCS[method]
     except (KeyError, TypeError):
-        raise ParameterError("method", method, "must be one of " + ", ".join(UFUNCS)) from None
+        raise ParameterError("method", method, "must be one of " + ", ".join(METHODS)) from None
     if method != "exact":
         check_method(method, check_gamma(gamma))
     if method == "exact":

@@ -10,7 +10,9 @@ import numpy as np
 from hydrodrive.errors import ModelValidityWarning, ParameterError
 from hydrodrive.xfactor.kernels import METHOD_CODES, UFUNCS, exact_fill, x_exact
 
-METHODS = tuple(METHOD_CODES)
+#: The methods of :func:`x_factor`: every simulator method (:data:`METHOD_CODES`) but
+#: "loaded", whose X depends on the load pressure (:func:`x_factor_loaded`).
+METHODS = tuple(UFUNCS)
 
 #: Area ratios γ = A1/A2 [-] over which each method is valid (measured; docs/xfactor.md):
 #: "exact" and "numerical": where the tests prove them against a 40-digit solve of eq 25
@@ -19,13 +21,15 @@ METHODS = tuple(METHOD_CODES)
 #: underlap's ends it is off by up to 2e-3 at every γ); "quartic" and "quartic-polished":
 #: the range of Table 2, to which eq 48 was fitted (outside it the fit's switch is off by
 #: up to 0.89 relative in X at γ = 1.1, 3.4e-2 at γ = 5; above γ = 6.1 it takes root X1
-#: over the whole underlap).
+#: over the whole underlap); "loaded": where the tests prove the loaded balance against a
+#: 40-digit solve (<= 1e-13 relative, tests/test_xfactor_loaded.py).
 VALID_GAMMA: dict[str, tuple[float, float]] = {
     "exact": (0.05, 50.0),
     "numerical": (0.05, 50.0),
     "quartic-exact": (0.5, 4.0),
     "quartic": (1.5, 4.0),
     "quartic-polished": (1.5, 4.0),
+    "loaded": (0.5, 20.0),
 }
 #: Methods whose results outside VALID_GAMMA are known to be wrong (not merely untested):
 #: a simulation refuses them there (see :func:`check_method`).
@@ -38,7 +42,7 @@ def check_method(method: Any, gamma: Any = None, *, refuse: bool = False) -> str
     Parameters
     ----------
     method : str
-        One of :data:`METHODS`.
+        One of :data:`METHOD_CODES` (the simulator's methods).
     gamma : float, array_like or None
         Area ratio(s) A1/A2 [-] the method will be used at; None checks the name only.
     refuse : bool
@@ -73,7 +77,7 @@ def check_method(method: Any, gamma: Any = None, *, refuse: bool = False) -> str
     hydrodrive.errors.ParameterError: x_factor = 'quartic': is valid for ... use "exact"
     """
     if not isinstance(method, str) or method not in METHOD_CODES:
-        raise ParameterError("x_factor", method, "must be one of " + ", ".join(METHODS))
+        raise ParameterError("x_factor", method, "must be one of " + ", ".join(METHOD_CODES))
     if gamma is None:
         return method
     g = np.asarray(gamma, dtype=np.float64)
@@ -153,7 +157,7 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
     ------
     ParameterError
         If av1 or av2 is negative, infinite or NaN, gamma is <= 0, infinite or NaN, or the
-        method is unknown.
+        method is unknown, or "loaded" (it needs the load: :func:`x_factor_loaded`).
 
     Warns
     -----
@@ -176,6 +180,10 @@ def x_factor(av1: Any, av2: Any, gamma: Any, method: str = "exact") -> Any:
     >>> round(x_factor(4.5e-6, 4.5e-6, 11.43 / 5.8), 9)
     2.637188915
     """
+    if method == "loaded":  # X then depends on the load pressure, which is not an argument
+        raise ParameterError("method", method, "needs the load pressure: use "
+                             "hydrodrive.xfactor.x_factor_loaded(av1, av2, gamma, ple, ps, pt)"
+                             "; here one of " + ", ".join(METHODS))
     try:
         ufunc = UFUNCS[method]
     except (KeyError, TypeError):

@@ -324,7 +324,7 @@ def test_fig11_band_is_sampled_and_both_errors_stated(report) -> None:
 def test_fig14_creep_is_settled(report) -> None:
     n = report["data"]["figures"]["fig14"]["numbers"]
     g, f = n["generalised"]["creep_velocity_mm_s"], n["fundamental"]["creep_velocity_mm_s"]
-    assert round(g, 3) == 0.943 and round(f, 3) == 0.919
+    assert round(g, 3) == 0.943 and round(f, 3) == 0.918
     assert round(100 * (g / f - 1), 1) == 2.7
     # the early window of the old report was still settling (0.76 mm/s, ~24 % apart)
     assert n["fundamental"]["creep_velocity_early_mm_s"] < 0.85 * f

@@ -72,7 +72,8 @@ def test_run_example(name: str, tmp_path: Path, capsys) -> None:
     assert summary["t_end"] == pytest.approx(0.2)
     assert summary["simulation"]["t_end"] == {"value": 0.2, "unit": "s"}
     assert summary["final"]["x"] == pytest.approx(df["x"].iloc[-1])
-    assert summary["stats"]["success"] is True and summary["stats"]["n_steps"] > 0
+    assert summary["stats"]["n_steps"] > 0
+    assert "success" not in summary["stats"] and "message" not in summary["stats"]
     assert set(summary["peaks"]) >= {"max_abs_v", "max_p1", "min_pressure"}
     assert set(summary["parameters"]) == set(UNITS)
     assert summary["parameters"]["supply.ps"]["unit"] == "Pa"
@@ -261,7 +262,7 @@ def test_long_results_are_drawn_from_their_envelope() -> None:
     arrays["t"] = np.linspace(0.0, 100.0, n)
     arrays["X"][: n // 2] = np.nan  # a partly NaN series
     arrays["p1"][777_777] = 1e9  # a one-sample spike
-    stats = SolverStats("rk45", 1, 1, 0, 0, 0.1, 1e-6, 1e-6, True, "ok")
+    stats = SolverStats("rk45", 1, 1, 0, 0, 0.1, 1e-6, 1e-6)
     res = Result(**arrays, stats=stats, model="generalised", drive=presets.get("moog76-102"))
     view = _plot_view(res, max_points=10_000)
     assert len(view) <= 10_010 and np.all(np.diff(view.t) >= 0)

@@ -119,7 +119,7 @@ def _long_result(n: int) -> Result:
     arrays["t"] = np.linspace(0.0, 10.0, n)
     arrays["p1"][n // 8 + 7] = 1e9  # a one-sample spike
     arrays["v"][n // 3 + 5] = -1e3
-    stats = SolverStats("rk45", 1, 1, 0, 0, 0.1, 1e-6, 1e-6, True, "ok")
+    stats = SolverStats("rk45", 1, 1, 0, 0, 0.1, 1e-6, 1e-6)
     return Result(**arrays, stats=stats, model="generalised", drive=presets.get("moog76-102"))
 
 

@@ -24,8 +24,7 @@ SERIES = [n for n in VARIABLES if n != "t"]
 
 def _stats(**kw) -> SolverStats:
     base = dict(solver="rk45", n_steps=123, n_rhs=800, n_rejected=4, n_jac=0,
-                wall_time=1.5e-3, rtol=1e-6, atol=1e-9, success=True, message="ok",
-                n_restarts=2)
+                wall_time=1.5e-3, rtol=1e-6, atol=1e-9, n_restarts=2)
     base.update(kw)
     return SolverStats(**base)
 
@@ -102,7 +101,11 @@ def test_solver_stats_validation_and_dict():
     s = _stats(n_steps=np.int64(5))
     assert type(s.n_steps) is int and s.to_dict()["n_steps"] == 5
     assert json.loads(json.dumps(s.to_dict())) == s.to_dict()
-    assert SolverStats("x", 1, 2, 0, 0, 0.1, 1e-6, 1e-8, True, "ok").n_restarts == 0
+    assert SolverStats("x", 1, 2, 0, 0, 0.1, 1e-6, 1e-8).n_restarts == 0
+    # no constant flag: a run that fails raises SimulationError, it returns no SolverStats
+    assert "success" not in s.to_dict() and "message" not in s.to_dict()
+    with pytest.raises(TypeError):
+        _stats(success=True)
     for bad in ({"n_steps": -1}, {"n_rhs": 1.5}, {"n_jac": True}, {"wall_time": "1s"}):
         with pytest.raises(ParameterError):
             _stats(**bad)
@@ -113,11 +116,11 @@ def test_repr_is_a_short_summary():
     text = repr(r)
     assert text.startswith("Result(generalised model, 401 samples")
     assert f"{r.x[-1] * 1e3:.4g} mm" in text
-    assert "rk45" in text and "123 steps" in text and "1.5 ms" in text
-    assert "\n" not in text
-    assert "FAILED (max steps)" in repr(
-        Result(**{n: getattr(r, n) for n in VARIABLES}, stats=_stats(success=False,
-               message="max steps"), model="generalised", drive=r.drive))
+    assert "rk45" in text and "123 steps (4 rejected)" in text and "1.5 ms" in text
+    assert "\n" not in text and "success" not in text
+    assert "123 steps (0 rejected)" in repr(
+        Result(**{n: getattr(r, n) for n in VARIABLES}, stats=_stats(n_rejected=0),
+               model="generalised", drive=r.drive))
 
 
 # ---------------------------------------------------------------------------- conversions
@@ -146,7 +149,8 @@ def test_to_xarray_attributes():
         assert ds[name].attrs["long_name"] == VARIABLES[name][1]
     assert ds.attrs["model"] == "generalised"
     assert ds.attrs["hydrodrive_version"] == hydrodrive.__version__
-    assert ds.attrs["solver_n_steps"] == 123 and ds.attrs["solver_success"] == 1
+    assert ds.attrs["solver_n_steps"] == 123 and ds.attrs["solver_n_rejected"] == 4
+    assert not any(k in ds.attrs for k in ("solver_success", "solver_message"))
     assert json.loads(ds.attrs["solver_stats"]) == r.stats.to_dict()
     assert Drive.from_dict(json.loads(ds.attrs["parameters"])) == r.drive
     assert json.loads(ds.attrs["meta"]) == r.meta

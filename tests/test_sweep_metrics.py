@@ -22,7 +22,7 @@ def result(t, drive=DRIVE, **cols):
     base = {k: np.zeros(n) for k in ("u", "xs", "av1", "av2", "X", "x", "v", "p1", "p2", "ple",
                                      "q1", "q2")}
     base.update(cols)
-    stats = SolverStats("rk45", 10, 60, 1, 0, 1e-3, 1e-6, 1e-6, True, "ok")
+    stats = SolverStats("rk45", 10, 60, 1, 0, 1e-3, 1e-6, 1e-6)
     return Result(t=t, **base, stats=stats, model="generalised", drive=drive)
 
 

@@ -106,7 +106,7 @@ def envelope(result: Any, max_points: int) -> Any:
     >>> arrays = {name: np.zeros(n) for name in VARIABLES}
     >>> arrays["t"] = np.linspace(0.0, 1.0, n)
     >>> arrays["p1"][1234] = 5e6                      # a one-sample spike
-    >>> stats = SolverStats("rk45", 1, 1, 0, 0, 0.1, 1e-6, 1e-6, True, "ok")
+    >>> stats = SolverStats("rk45", 1, 1, 0, 0, 0.1, 1e-6, 1e-6)
     >>> res = Result(**arrays, stats=stats, model="generalised",
     ...              drive=presets.get("moog76-102"))
     >>> view = envelope(res, 1000)

@@ -91,12 +91,16 @@ class SolverStats:
         Relative tolerance [-].
     atol : float
         Absolute tolerance (in the scaled state) [-].
-    success : bool
-        True when the integration reached the end time.
-    message : str
-        Solver's message (reason of failure, or ``"ok"``).
     n_restarts : int, optional
         Restarts at command discontinuities [-]; 0 by default.
+
+    Notes
+    -----
+    There is no success flag: a run that does not reach its end time raises
+    :class:`~hydrodrive.errors.SimulationError` instead of returning a Result, so every
+    SolverStats describes a run that reached it. Files written by older versions may also
+    hold ``success`` and ``message`` (``solver_success`` among the NetCDF attributes); they
+    open as before (hydrodrive does not read result files back).
     """
 
     solver: str
@@ -107,8 +111,6 @@ class SolverStats:
     wall_time: float
     rtol: float
     atol: float
-    success: bool
-    message: str
     n_restarts: int = 0
 
     def __post_init__(self) -> None:
@@ -122,9 +124,7 @@ class SolverStats:
             if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
                 raise ParameterError(f"stats.{name}", value, "must be a real number")
             object.__setattr__(self, name, float(value))
-        object.__setattr__(self, "success", bool(self.success))
         object.__setattr__(self, "solver", str(self.solver))
-        object.__setattr__(self, "message", str(self.message))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict of the fields (JSON-serialisable)."""
@@ -252,12 +252,12 @@ class Result:
 
     def __repr__(self) -> str:
         s = self.stats
-        status = "success" if s.success else f"FAILED ({s.message})"
         return (
             f"Result({self.model} model, {len(self)} samples over "
             f"{self.t[0]:g}-{self.t[-1]:g} s: final x = {self.x[-1] * 1e3:.4g} mm, "
-            f"v = {self.v[-1] * 1e3:.4g} mm/s; solver {s.solver}: {s.n_steps} steps, "
-            f"{s.n_rhs} RHS calls, {s.wall_time * 1e3:.3g} ms wall time, {status})"
+            f"v = {self.v[-1] * 1e3:.4g} mm/s; solver {s.solver}: {s.n_steps} steps "
+            f"({s.n_rejected} rejected), {s.n_rhs} RHS calls, {s.wall_time * 1e3:.3g} ms "
+            "wall time)"
         )
 
     def _attrs(self) -> dict[str, str]:
@@ -302,9 +302,9 @@ class Result:
         xarray.Dataset
             Coordinate ``time`` [s] and one variable per series, each with ``units`` and
             ``long_name`` attributes. Global attributes: ``model``, ``hydrodrive_version``,
-            ``solver_stats`` (JSON) and each counter as ``solver_<name>`` (``success`` as
-            0/1, since NetCDF has no booleans), ``parameters`` (the resolved Drive as JSON,
-            :meth:`Drive.from_dict` reads it back), ``meta`` (JSON), ``pressure_reference``.
+            ``solver_stats`` (JSON) and each of its fields as ``solver_<name>``,
+            ``parameters`` (the resolved Drive as JSON, :meth:`Drive.from_dict` reads it
+            back), ``meta`` (JSON), ``pressure_reference``.
         """
         import xarray as xr
 
@@ -315,7 +315,7 @@ class Result:
         }
         attrs: dict[str, Any] = dict(self._attrs())
         for key, value in self.stats.to_dict().items():
-            attrs[f"solver_{key}"] = int(value) if isinstance(value, bool) else value
+            attrs[f"solver_{key}"] = value
         return xr.Dataset(
             data_vars,
             coords={"time": ("time", self.t, {"units": "s", "long_name": "time"})},

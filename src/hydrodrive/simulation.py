@@ -200,7 +200,7 @@ def simulate(
     _warm(system, y0)
     segments = _segments(system, t_end)
     wall0 = time.perf_counter()
-    ts, trefs, ys, counts, message, wall0 = runner(
+    ts, trefs, ys, counts, _message, wall0 = runner(
         system, y0, segments, t_end, solver, scipy_method, rtol, atol_v, t_grid, max_steps,
         max_wall_time, progress, wall0,
     )
@@ -211,8 +211,8 @@ def simulate(
     stats = SolverStats(
         solver=solver if solver != "scipy" else f"scipy-{scipy_method}",
         n_steps=int(counts[0]), n_rhs=int(counts[1]), n_rejected=int(counts[2]),
-        n_jac=int(counts[3]), wall_time=wall, rtol=rtol, atol=atol_frac, success=True,
-        message=message, n_restarts=int(counts[4]),
+        n_jac=int(counts[3]), wall_time=wall, rtol=rtol, atol=atol_frac,
+        n_restarts=int(counts[4]),
     )
     cols = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(system.outputs)}
     if model == "fundamental":

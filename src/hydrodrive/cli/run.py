@@ -342,7 +342,7 @@ def check(
         return
     rows = [(path, _fmt_value(d["value"]), d["unit"], "set" if d["changed"] else "")
             for path, d in resolved["drive"].items()]
-    settings = [(f"simulation.{k}", _fmt_value(v["value"]), v["unit"], "")
+    settings = [(_setting(k), _fmt_value(v["value"]), v["unit"], "")
                 for k, v in resolved["simulation"].items()]
     if fmt is ListFormat.csv:
         _csv_out(("field", "value", "unit", "changed"), rows + settings)
@@ -356,7 +356,7 @@ def check(
 
     rows = [eng(path, d["value"], d["unit"], "set" if d["changed"] else "")
             for path, d in resolved["drive"].items()]
-    settings = [eng(f"simulation.{k}", v["value"], v["unit"], "")
+    settings = [eng(_setting(k), v["value"], v["unit"], "")
                 for k, v in resolved["simulation"].items()]
     from rich.console import Console
     from rich.table import Table
@@ -376,6 +376,11 @@ def check(
     for r in settings:
         sim.add_row(*r[:4])
     console.print(sim)
+
+
+def _setting(key: str) -> str:
+    """The scenario path of a resolved setting: ``initial.p1`` or ``simulation.<key>``."""
+    return key if key.startswith("initial.") else f"simulation.{key}"
 
 
 def _fmt_value(value: Any) -> str:

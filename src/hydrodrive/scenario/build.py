@@ -13,7 +13,7 @@ from typing import Any
 
 from hydrodrive.errors import ParameterError
 
-__all__ = ["Context", "command", "drive", "settings"]
+__all__ = ["Context", "command", "drive", "initial", "settings"]
 
 
 @dataclass
@@ -229,6 +229,30 @@ def settings(model: Any, ctx: Context) -> dict[str, Any]:
     return out
 
 
+# --------------------------------------------------------------------------------- initial
+def initial(model: Any, command: Any, ctx: Context) -> dict[str, float]:
+    """simulate()'s ``initial=`` from ``[initial]`` (only the keys given, SI).
+
+    The controller integral ``ie`` is read in m*s (position control: the integral of the
+    position error) or m (velocity control); its unit must fit the command.
+    """
+    from hydrodrive import commands as c
+
+    out = model.given()
+    if "ie" in out:
+        value, unit = out["ie"]
+        mode = command.mode if isinstance(command, c.Controller) else None
+        need = {"position": "m*s", "velocity": "m"}.get(mode)
+        if mode is None and command is not None:
+            ctx.add("initial.ie", "the controller integral needs a position_control or "
+                    "velocity_control command")
+        elif need is not None and unit not in ("", need):
+            ctx.add("initial.ie", f"{mode} control integrates an error in "
+                    f"{'m' if mode == 'position' else 'm/s'}: write ie in {need}")
+        out["ie"] = value
+    return out
+
+
 # ----------------------------------------------------------------------------- feasibility
 _STEP_FLOOR_SINE = 4.0  # fewest steps per period any solver takes on a smooth wave [-]
 
@@ -239,6 +263,7 @@ def feasibility(drive: Any, command: Any, t_end: float, out: dict[str, Any],
     ``check`` refuses what ``run`` would refuse or could not hold:
 
     - ``x0`` within the stroke [0, cylinder.stroke] [m];
+    - the ``initial`` state, built as simulate() builds it (:func:`_initial_state`);
     - the output a run would allocate: ``t_end / output_dt`` samples of
       :data:`hydrodrive.limits.BYTES_PER_SAMPLE` bytes each (what simulate() holds), at most
       :data:`hydrodrive.limits.MAX_OUTPUT_SAMPLES`;
@@ -254,6 +279,8 @@ def feasibility(drive: Any, command: Any, t_end: float, out: dict[str, Any],
     if x0 is not None and not 0.0 <= x0 <= stroke:
         ctx.add("simulation.x0", f"must be within the stroke, 0 <= x0 <= cylinder.stroke = "
                 f"{stroke * 1e3:g} mm (got {x0:g} m)", x0)
+    elif out.get("initial"):
+        _initial_state(drive, command, out, ctx)
     dt = out.get("output_dt")
     if dt is not None:
         n = t_end / dt + 1.0
@@ -278,6 +305,28 @@ def feasibility(drive: Any, command: Any, t_end: float, out: dict[str, Any],
                 f"{_count(steps)} solver steps (a restart at every switch, four steps per "
                 f"period of a smooth wave), more than max_steps = {limit:,}: lower the "
                 "frequency, shorten t_end or raise simulation.max_steps")
+
+
+def _initial_state(drive: Any, command: Any, out: dict[str, Any], ctx: Context) -> None:
+    """Build the system's initial state as simulate() does
+    (:meth:`hydrodrive.models.system.System.initial_state`), so that ``check`` refuses the
+    pressures outside (p_cav, Ps], positions outside the stroke and key combinations
+    simulate() refuses; the problem is reported at its ``initial.<key>`` path."""
+    from hydrodrive.models.system import build as build_system
+
+    model = out.get("model", "generalised")
+    try:
+        system = build_system(drive, command, model=model,
+                              x_factor=out.get("x_factor", "exact"))
+        system.initial_state(out.get("x0"), out["initial"])
+    except ParameterError as exc:
+        if exc.field == "x0" and "initial" in out and "x" in out["initial"]:
+            ctx.add("simulation.x0", "give the position once: simulation.x0 or initial.x, "
+                    "not both", exc.value)
+            return
+        unit = f" {exc.unit}" if exc.unit else ""
+        ctx.add(exc.field, f"{exc.allowed} (got {exc.value!r}{unit}; {model} model)",
+                exc.value)
 
 
 def min_steps(command: Any, t_end: float) -> float:

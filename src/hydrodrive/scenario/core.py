@@ -30,7 +30,7 @@ __all__ = [
 
 #: Preset used when ``[drive]`` names none.
 DEFAULT_PRESET = "moog76-102"
-_ROOTS = ("drive", "command", "simulation")
+_ROOTS = ("drive", "command", "simulation", "initial")
 
 #: input limits (docs/scenarios.md, "Limits"): a scenario is a small hand-written file
 MAX_FILE_BYTES = 1 << 20  # scenario file size [bytes]
@@ -244,7 +244,7 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
         allowed = [*_ROOTS, *COMPONENTS]
         raise ParameterError(
             "--set", text, f"unknown key {parts[0]!r}{did_you_mean(str(parts[0]), allowed)}; "
-            "a path starts with drive, command, simulation or a drive component ("
+            "a path starts with drive, command, simulation, initial or a drive component ("
             + ", ".join(COMPONENTS) + ")",
         )
     try:
@@ -384,7 +384,11 @@ class Scenario:
                  "solver": "", "scipy_method": "", "x_rate": ""}
         settings = {"t_end": {"value": self.t_end, "unit": "s"}}
         for key, value in self.settings.items():
-            settings[key] = {"value": _plain(value), "unit": units.get(key, "")}
+            if key != "initial":
+                settings[key] = {"value": _plain(value), "unit": units.get(key, "")}
+        for key, value in self.settings.get("initial", {}).items():
+            settings[f"initial.{key}"] = {"value": _plain(value), "unit": _initial_unit(
+                key, self.command)}
         return {
             "scenario": str(self.path) if self.path else None,
             "overrides": list(self.overrides),
@@ -393,6 +397,15 @@ class Scenario:
             "command": describe_command(self.command),
             "simulation": settings,
         }
+
+
+def _initial_unit(key: str, command: Any) -> str:
+    """SI unit of ``[initial]`` key `key` (``ie``: that of the command's controller)."""
+    from hydrodrive.models.system import INITIAL_KEYS
+
+    if key == "ie":
+        return "m" if getattr(command, "mode", None) == "velocity" else "m*s"
+    return INITIAL_KEYS[key]
 
 
 def _plain(value: Any) -> Any:
@@ -579,6 +592,10 @@ def _build(data: dict[str, Any], *, text: str, path: Path | None,
                                          check="drive" in models or "drive" not in data)
     command = build.command(models["command"], ctx, "command") if "command" in models else None
     settings = build.settings(models["simulation"], ctx) if "simulation" in models else {}
+    if "initial" in models:
+        init = build.initial(models["initial"], command, ctx)
+        if init:
+            settings["initial"] = init
     if command is not None and "t_end" in settings and not (problems or ctx.problems):
         build.feasibility(drive, command, settings["t_end"], settings, ctx)
     problems += ctx.problems
@@ -591,9 +608,9 @@ def _build(data: dict[str, Any], *, text: str, path: Path | None,
 
 
 def _sorted(problems: list[tuple[str, Any, str]]) -> list[tuple[str, Any, str]]:
-    """Problems in file order: drive, command, simulation, then anything else."""
-    order = {"drive": 0, "command": 1, "simulation": 2}
-    return sorted(problems, key=lambda p: order.get(p[0].split(".")[0].split("[")[0], 3))
+    """Problems in file order: drive, command, simulation, initial, then anything else."""
+    order = {"drive": 0, "command": 1, "simulation": 2, "initial": 3}
+    return sorted(problems, key=lambda p: order.get(p[0].split(".")[0].split("[")[0], 4))
 
 
 def _override_paths(overrides: tuple[str, ...]) -> set[str]:

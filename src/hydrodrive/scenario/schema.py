@@ -1,5 +1,5 @@
 """The scenario schema: pydantic v2 models of the ``[drive]``, ``[command]``, ``[simulation]``
-tables of a scenario file.
+and ``[initial]`` tables of a scenario file.
 
 Every table forbids unknown keys (with a "did you mean"); every leaf value is read by one of
 the validators below, which accept a number (SI) or a quantity string with units and check its
@@ -536,12 +536,56 @@ class Simulation(Strict):
     max_wall_time: Q("s", gt=0.0) = None
 
 
+# -------------------------------------------------------------------------------- initial
+#: units the controller integral ``ie`` may be written in: of the position error's integral
+#: [m*s] (position control) or of the velocity error's integral [m] (velocity control)
+IE_UNITS = ("m*s", "m")
+
+
+def _integral(value: Any) -> tuple[float, str]:
+    """``ie`` -> ``(SI value, unit)``; the unit says which controller it fits (checked by
+    :func:`hydrodrive.scenario.build.initial`, which knows the command)."""
+    bare = bare_number_problem(value, "m*s")
+    if bare:
+        raise _fail(bare.replace("a quantity in m*s", "an error integral")
+                    + " (m*s for position control, m for velocity control)")
+    if isinstance(value, int | float) and not isinstance(value, bool) and value == 0:
+        return 0.0, ""
+    for unit in IE_UNITS:
+        try:
+            return _convert(value, unit), unit
+        except _Bad:
+            continue
+    raise _fail('expected an error integral: "0.5 mm*s" (position control, m*s) or '
+                '"0.1 mm" (velocity control, m)')
+
+
+class Initial(Strict):
+    """``[initial]``: the initial state of :func:`hydrodrive.simulation.simulate`
+    (``initial=``, keys :data:`hydrodrive.models.system.INITIAL_KEYS`), in any units of the
+    right dimension; what is not given keeps simulate's defaults (docs/scenarios.md,
+    "[initial]"). Bounds that need the drive (stroke, supply, cavitation) are checked by
+    :func:`hydrodrive.scenario.build.feasibility` with the same validation as simulate()."""
+
+    _what: ClassVar[str] = "initial state"
+
+    x: Q("m") = None
+    v: Q("m/s") = None
+    xs: Q("m") = None
+    vs: Q("m/s") = None
+    p1: Q("Pa") = None
+    p2: Q("Pa") = None
+    ple: Q("Pa") = None
+    ie: Annotated[Any, BeforeValidator(_integral)] = None
+
+
 # ------------------------------------------------------------------------------ top level
 @functools.cache
 def section_validators() -> dict[str, Any]:
-    """``{"drive": ..., "command": ..., "simulation": ...}``: a pydantic TypeAdapter each.
+    """``{"drive": ..., "command": ..., "simulation": ..., "initial": ...}``: a pydantic
+    TypeAdapter each.
 
-    The three tables are validated separately so that the problems of all of them are found
+    The tables are validated separately so that the problems of all of them are found
     in one pass (and the ones that are valid can be checked further).
     """
     from pydantic import TypeAdapter
@@ -550,6 +594,7 @@ def section_validators() -> dict[str, Any]:
         "drive": TypeAdapter(drive_model()),
         "command": TypeAdapter(Command),
         "simulation": TypeAdapter(Simulation),
+        "initial": TypeAdapter(Initial),
     }
 
 

@@ -21,7 +21,8 @@ from hydrodrive.scenario import load_scenario
 from hydrodrive.simulation import simulate
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-NAMES = ["square", "sawtooth", "underlap_sine", "velocity_90mms", "position_control", "table"]
+NAMES = ["square", "sawtooth", "underlap_sine", "velocity_90mms", "position_control", "table",
+         "start_35bar"]
 SHORT = ["--set", "simulation.t_end=0.2s"]
 
 
@@ -414,3 +415,54 @@ def test_model_validity_warning_is_printed_and_kept(tmp_path: Path, capsys) -> N
     assert len(err.splitlines()) == 1 and "cavitation" not in err
     saved = json.loads((tmp_path / "f" / "summary.json").read_text())["warnings"]
     assert saved == [err.strip().removeprefix("warning: ")]
+
+
+# ------------------------------------------------------------------------------ [initial]
+def test_start_35bar_example(tmp_path: Path, capsys) -> None:
+    """examples/start_35bar.toml's claims: `hydrodrive run` and simulate(initial=...) both
+    start at 35/35 bar (first sample), the piston creeps 0.23 mm before the valve opens and
+    extends at 93.6 mm/s at 0.5 s."""
+    path = EXAMPLES / "start_35bar.toml"
+    out = tmp_path / "run"
+    code, _, err = cli(["run", path, "-o", out], capsys)
+    assert code == 0, err
+    df = pd.read_parquet(out / "timeseries.parquet")
+    cols = {c.split(" ")[0].split("[")[0]: c for c in df.columns}
+    first = df.iloc[0]
+    assert first[cols["t"]] == 0.0
+    sc = load_scenario(path)
+    assert sc.settings["initial"] == {"x": 0.1, "v": 0.0, "xs": 0.0, "p1": 35e5, "p2": 35e5}
+    res = simulate(sc.drive, sc.command, sc.t_end, **sc.simulate_kwargs())
+    assert (res.t[0], res.x[0], res.v[0], res.p1[0], res.p2[0]) == (0.0, 0.1, 0.0, 35e5, 35e5)
+    for name in ("x", "v", "p1", "p2"):
+        np.testing.assert_array_equal(df[cols[name]].to_numpy(), getattr(res, name))
+    i = int(np.searchsorted(res.t, 0.049))
+    assert res.t[i] == pytest.approx(0.049)
+    assert round((res.x[i] - 0.1) * 1e3, 2) == 0.23
+    assert round(res.v[-1] * 1e3, 1) == 93.6
+
+
+@pytest.mark.parametrize(
+    ("setting", "fragment"),
+    [
+        ('initial.p1="80 bar"', "initial.p1 = \"80 bar\": must be in (fluid.p_cav, supply.ps]"),
+        ('initial.p2="-1 bar"', "initial.p2 = \"-1 bar\": must be in (fluid.p_cav, supply.ps]"),
+        ('initial.x="300 mm"', "initial.x = \"300 mm\": must be within the stroke"),
+        ('initial.p1=35', "a bare number needs a unit"),
+        ('initial.p1="35 mm"', "expected a pressure"),
+        ('initial.p3="3 bar"',
+         'initial.p3 = "3 bar": unknown initial state; allowed: x, v, xs, vs, p1, p2, ple, ie'),
+        ('simulation.x0="10 mm"', "give the position once: simulation.x0 or initial.x"),
+        ('initial.ple="30 bar"', "is the generalised model's state"),
+    ],
+)
+def test_initial_bad_values_exit_2(setting: str, fragment: str, tmp_path: Path,
+                                   capsys) -> None:
+    """A bad [initial] value: `check` and `run` exit 2 naming key, value and what is allowed,
+    and `run` writes nothing."""
+    path = EXAMPLES / "start_35bar.toml"
+    for args in (["check", path], ["run", path, "-o", tmp_path / "out"]):
+        code, _, err = cli([*args, "--set", setting], capsys)
+        assert code == 2
+        assert fragment in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()

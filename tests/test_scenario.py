@@ -562,3 +562,70 @@ def test_drive_replace_accepts_a_quantity_string() -> None:
 def test_generalized_is_an_alias() -> None:
     s = scen(STEP + SIM + 'model = "generalized"\n')
     assert s.settings["model"] == "generalised"
+
+
+# ------------------------------------------------------------------------------ [initial]
+INIT = '[initial]\np1 = "35 bar"\np2 = "35 bar"\nx = "100 mm"\n'
+
+
+def test_initial_table_is_read_in_engineering_units() -> None:
+    sc = scen(STEP + SIM + INIT + 'v = "2 mm/s"\nxs = "-3 um"\n')
+    assert sc.settings["initial"] == {"p1": 35e5, "p2": 35e5, "x": 0.1, "v": 2e-3,
+                                      "xs": pytest.approx(-3e-6)}
+    assert sc.simulate_kwargs()["initial"] == sc.settings["initial"]
+    resolved = sc.resolved()["simulation"]
+    assert resolved["initial.p1"] == {"value": 35e5, "unit": "Pa"}
+    assert resolved["initial.xs"]["unit"] == "m"
+    assert "initial" not in scen(STEP + SIM).settings
+
+
+def test_initial_state_reaches_simulate_generalised() -> None:
+    """The generalised model takes p1 and p2 as its PLE (eq 16); the first sample is the
+    state given."""
+    sc = scen(STEP + '[simulation]\nt_end = "5 ms"\n' + INIT)
+    res = sc.run()
+    assert res.x[0] == 0.1 and res.v[0] == 0.0
+    assert res.meta["initial"] == {"p1": 35e5, "p2": 35e5, "x": 0.1}
+
+
+def test_initial_controller_integral_unit_follows_the_command() -> None:
+    pos = ('[command]\ntype = "position_control"\nkp = "100 V/m"\nki = "10 V/(m*s)"\n'
+           'reference = "120 mm"\n')
+    vel = ('[command]\ntype = "velocity_control"\nkp = "50 V/(m/s)"\nki = "10 V/m"\n'
+           'reference = "20 mm/s"\n')
+    assert scen(pos + SIM + '[initial]\nie = "2 mm*s"\n').settings["initial"] == {
+        "ie": pytest.approx(2e-3)}
+    assert scen(vel + SIM + '[initial]\nie = "2 mm"\n').settings["initial"] == {
+        "ie": pytest.approx(2e-3)}
+    assert scen(vel + SIM + "[initial]\nie = 0\n").settings["initial"] == {"ie": 0.0}
+    for text, fragment in [
+        (pos + SIM + '[initial]\nie = "2 mm"\n', "write ie in m*s"),
+        (vel + SIM + '[initial]\nie = "2 mm*s"\n', "write ie in m"),
+        (STEP + SIM + '[initial]\nie = "2 mm*s"\n', "needs a position_control"),
+        (pos + SIM + '[initial]\nie = "2 s"\n', "expected an error integral"),
+        (pos + SIM + "[initial]\nie = 2\n", "a bare number needs a unit"),
+    ]:
+        with pytest.raises(ScenarioError) as info:
+            scen(text)
+        assert info.value.field == "initial.ie" and fragment in str(info.value)
+
+
+def test_initial_problems_are_listed_with_the_others() -> None:
+    """Schema problems of [initial] are listed in one error with those of the other tables;
+    the drive-dependent ones (pressure above supply) are those simulate() raises."""
+    with pytest.raises(ScenarioError) as info:
+        scen(STEP + SIM + '[initial]\np1 = "3 kg"\nq = "1 bar"\n[drive.supply]\nps = 7\n')
+    fields = [p[0] for p in info.value.problems]
+    assert fields == ["drive.supply.ps", "initial.q", "initial.p1"]
+    with pytest.raises(ScenarioError) as info:
+        scen(STEP + SIM + '[initial]\np1 = "35 bar"\n')
+    assert info.value.field == "initial.p1"
+    assert "give both p1 and p2, or ple" in str(info.value)
+    with pytest.raises(ScenarioError) as info:
+        scen(STEP + SIM + '[initial]\np1 = "71 bar"\np2 = "35 bar"\n')
+    assert info.value.field == "initial.p1" and "supply.ps] = (-95000, 7e+06]" in str(
+        info.value)
+    # the bound follows the drive: with a 100 bar supply 71 bar is allowed
+    sc = scen(STEP + SIM + '[initial]\np1 = "71 bar"\np2 = "35 bar"\n',
+              ["supply.ps=100 bar"])
+    assert sc.settings["initial"]["p1"] == 71e5

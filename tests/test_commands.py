@@ -322,6 +322,19 @@ def test_breakpoints_sorted_unique_inside(sig, t_end):
         np.testing.assert_allclose(sig(mids, edges[:-1] + frac * width), sig(mids), rtol=1e-12)
 
 
+def test_no_sliver_breakpoint_at_t_end():
+    # hypothesis found it: 98 · (0.5/49) rounds to 1 − 1 ulp, a breakpoint one ulp before
+    # t_end = 1 s whose sliver segment chose the wrong half period
+    s = c.square(1.0, 49.0)
+    bp = s.breakpoints(1.0)
+    assert bp.size == 97 and bp[-1] < 1.0 - 1e-3
+    edges = np.concatenate([[0.0], bp, [1.0]])
+    width = np.diff(edges)
+    mids = edges[:-1] + 0.5 * width
+    for frac in (0.2, 0.8):
+        np.testing.assert_array_equal(s(mids, edges[:-1] + frac * width), s(mids))
+
+
 def test_breakpoints_of_sum_match_union():
     a, b = c.square(1.0, 3.0), c.table([0.1, 0.2, 0.9], [0, 1, 0])
     np.testing.assert_allclose(

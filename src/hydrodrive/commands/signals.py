@@ -38,10 +38,13 @@ def _times(t_end: float) -> float:
 
 
 def _grid(period: float, t_end: float) -> np.ndarray:
-    """Multiples ``k * period`` (k >= 1) strictly inside (0, t_end)."""
+    """Multiples ``k * period`` (k >= 1) strictly inside (0, t_end), less a multiple that
+    rounding put a few ulps below t_end: ``k * period`` for a switch that falls on t_end
+    (square(1, 49 Hz) over 1 s: 98 · (0.5/49) = 1 − 1 ulp) would leave a sliver segment whose
+    pieces disagree with ``floor(2 f t)``; a jump at t_end itself needs no restart."""
     n = math.ceil(t_end / period) + 1
     ts = np.arange(1, n + 1, dtype=np.float64) * period
-    return ts[ts < t_end]
+    return ts[ts < t_end * (1.0 - 4.0 * np.finfo(np.float64).eps)]
 
 
 def _as_time_array(t: Any) -> np.ndarray:

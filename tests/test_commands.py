@@ -402,6 +402,23 @@ def test_csv_missing_file(tmp_path):
     assert info.value.field == "table_from_csv.path"
 
 
+def test_csv_and_scenario_share_one_reader(tmp_path):
+    """A CSV table and a scenario file are read by the same bounded reader
+    (hydrodrive._io.read_text_file): the same refusals, each naming its own field."""
+    from hydrodrive.scenario import load_scenario
+
+    bad = tmp_path / "latin1.csv"
+    bad.write_bytes(b"t,u\n0,1\n1,\xe9\n")
+    with pytest.raises(ParameterError, match="is not UTF-8 text") as info:
+        c.table_from_csv(bad)
+    assert info.value.field == "table_from_csv.path"
+    with pytest.raises(ParameterError, match="is a folder, expected a .csv file"):
+        c.table_from_csv(tmp_path)
+    with pytest.raises(ParameterError, match="is a folder, expected a .toml file") as info:
+        load_scenario(tmp_path)
+    assert info.value.field == "scenario"
+
+
 # -- controllers ----------------------------------------------------------------------------------
 def test_controller_construction_and_pack():
     ref = c.step(0.1, 0.5)

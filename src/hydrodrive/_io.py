@@ -1,4 +1,5 @@
-"""Atomic file output: every writer in hydrodrive goes through this module.
+"""File I/O: every writer in hydrodrive goes through this module, and so does every reader
+of a user's text file (:func:`read_text_file`: bounded, regular files only, UTF-8).
 
 A file is written to a temporary file in the destination folder and moved over the
 destination with :func:`os.replace` only when the write has finished. A reader never sees a
@@ -18,15 +19,18 @@ import json
 import os
 import shutil
 import socket
+import stat
 import tempfile
 import time
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path, PurePosixPath
 
+from hydrodrive.errors import ParameterError
+
 __all__ = [
     "DIR_LOCK", "OUTPUT_MARKER", "OutputClaim", "atomic_path", "atomic_write",
     "atomic_write_bytes", "atomic_write_text", "check_output_dir", "claim_output_dir",
-    "clean_stale", "foreign_entries", "jsonable", "read_output_marker",
+    "clean_stale", "foreign_entries", "jsonable", "read_output_marker", "read_text_file",
 ]
 
 
@@ -209,6 +213,39 @@ def _try_lock(fd: int) -> bool:
     except OSError:
         return False
     return True
+
+
+def read_text_file(p: Path, field: str, max_bytes: int, what: str) -> str:
+    """The UTF-8 text of the regular file `p` (a byte-order mark is dropped), read up to
+    `max_bytes`; a ParameterError naming `field` for anything else (missing, a folder, a
+    device or pipe such as /dev/zero, too large, not UTF-8, a NUL byte in the path)."""
+    if "\0" in str(p):
+        raise ParameterError(field, str(p).replace("\0", "\\0"), "a path cannot hold a NUL byte")
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise ParameterError(field, str(p), "file not found") from None
+    except OSError as exc:
+        raise ParameterError(field, str(p), f"cannot be read ({exc.strerror or exc})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise ParameterError(field, str(p), f"is a folder, expected {what}")
+    if not stat.S_ISREG(st.st_mode):
+        raise ParameterError(field, str(p), f"is not a regular file (a device or pipe), "
+                             f"expected {what}")
+    if st.st_size > max_bytes:
+        raise ParameterError(field, str(p), f"is {st.st_size:,} bytes, more than the limit "
+                             f"of {max_bytes:,} bytes")
+    try:
+        with open(p, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise ParameterError(field, str(p), f"cannot be read ({exc.strerror or exc})") from None
+    if len(data) > max_bytes:
+        raise ParameterError(field, str(p), f"is more than the limit of {max_bytes:,} bytes")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(field, str(p), f"is not UTF-8 text (byte {exc.start})") from None
 
 
 def _owner_info(kind: str, dest: Path) -> bytes:

@@ -6,9 +6,9 @@ import csv
 import io
 import math
 import os
-import stat
 from pathlib import Path
 
+from hydrodrive._io import read_text_file
 from hydrodrive.commands.signals import Table
 from hydrodrive.errors import ParameterError
 
@@ -57,7 +57,7 @@ def table_from_csv(
     scale = _time_scale(time_unit)
     p = Path(path)
     name = p.name
-    text = _read(p)
+    text = read_text_file(p, "table_from_csv.path", MAX_CSV_BYTES, "a .csv file")
     try:
         rows = [(i, row) for i, row in enumerate(csv.reader(io.StringIO(text, newline="")),
                                                   start=1) if row]
@@ -124,34 +124,6 @@ def _time_scale(unit: str | None) -> float:
         raise ParameterError("table_from_csv.time_unit", unit,
                              "must be one of " + ", ".join(TIME_UNITS))
     return TIME_UNITS[unit]
-
-
-def _read(p: Path) -> str:
-    """The text of the regular file `p`, at most MAX_CSV_BYTES (a UTF-8 BOM is dropped)."""
-    field = "table_from_csv.path"
-    if "\0" in str(p):
-        raise ParameterError(field, str(p).replace("\0", "\\0"), "a path cannot hold a NUL byte")
-    try:
-        st = os.stat(p)
-    except FileNotFoundError:
-        raise ParameterError(field, str(p), "file not found") from None
-    except OSError as exc:
-        raise ParameterError(field, str(p), f"cannot be read: {exc.strerror or exc}") from None
-    if not stat.S_ISREG(st.st_mode):
-        raise ParameterError(field, str(p), "is not a regular file (a folder, device or pipe)")
-    try:
-        with open(p, "rb") as fh:
-            data = fh.read(MAX_CSV_BYTES + 1)
-    except OSError as exc:
-        raise ParameterError(field, str(p), f"cannot be read: {exc.strerror or exc}") from None
-    if len(data) > MAX_CSV_BYTES:
-        raise ParameterError(field, str(p), f"is larger than the limit of {MAX_CSV_BYTES:,} "
-                             "bytes")
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ParameterError(field, str(p), f"cannot be read: not UTF-8 (byte {exc.start})"
-                             ) from None
 
 
 def _cell(name: str, column: str, line: int, row: list[str], index: int) -> float:

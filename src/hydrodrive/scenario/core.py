@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from hydrodrive._io import read_text_file
 from hydrodrive.errors import ParameterError
 from hydrodrive.scenario.units import show
 
@@ -470,42 +471,6 @@ def load_scenario(
     p = Path(path)
     text = read_text_file(p, "scenario", MAX_FILE_BYTES, "a .toml file")
     return loads_scenario(text, overrides, path=p)
-
-
-def read_text_file(p: Path, field: str, max_bytes: int, what: str) -> str:
-    """The UTF-8 text of the regular file `p` (a byte-order mark is dropped), read up to
-    `max_bytes`; a ParameterError naming `field` for anything else (missing, a folder, a
-    device or pipe such as /dev/zero, too large, not UTF-8, a NUL byte in the path)."""
-    import os
-    import stat
-
-    if "\0" in str(p):
-        raise ParameterError(field, str(p).replace("\0", "\\0"), "a path cannot hold a NUL byte")
-    try:
-        st = os.stat(p)
-    except FileNotFoundError:
-        raise ParameterError(field, str(p), "file not found") from None
-    except OSError as exc:
-        raise ParameterError(field, str(p), f"cannot be read ({exc.strerror or exc})") from None
-    if stat.S_ISDIR(st.st_mode):
-        raise ParameterError(field, str(p), f"is a folder, expected {what}")
-    if not stat.S_ISREG(st.st_mode):
-        raise ParameterError(field, str(p), f"is not a regular file (a device or pipe), "
-                             f"expected {what}")
-    if st.st_size > max_bytes:
-        raise ParameterError(field, str(p), f"is {st.st_size:,} bytes, more than the limit "
-                             f"of {max_bytes:,} bytes")
-    try:
-        with open(p, "rb") as fh:
-            data = fh.read(max_bytes + 1)
-    except OSError as exc:
-        raise ParameterError(field, str(p), f"cannot be read ({exc.strerror or exc})") from None
-    if len(data) > max_bytes:
-        raise ParameterError(field, str(p), f"is more than the limit of {max_bytes:,} bytes")
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ParameterError(field, str(p), f"is not UTF-8 text (byte {exc.start})") from None
 
 
 def loads_scenario(

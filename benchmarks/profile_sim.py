@@ -8,11 +8,12 @@ rtol 1e-6 with ``solver="auto"``, it measures (best of ``--repeats``):
 * ``call``      the whole ``simulate()`` call;
 * ``build``     ``models.system.build()`` + ``initial_state()`` (linking, in Python);
 * ``wall``      ``Result.stats.wall_time`` (``_run_compiled``: the compiled loop's calls);
-* ``kernel``    the compiled loop (``integrate.bind``) alone, on the same segments;
-* ``outputs``   ``models.rhs.outputs_many`` on the stored steps;
+* ``kernel``    ``integrate.integrate`` (the compiled loop bound to the assembly's RHS)
+  alone, on the same segments, every step stored;
+* ``outputs``   ``System.outputs_many`` on the stored steps;
 * ``segments``  ``simulation._segments`` (breakpoints, restart segments; inside ``wall``);
-* ``dispatch``  one call of the compiled loop over an empty span from Python [µs] (the
-  numba dispatcher's cost per call);
+* ``dispatch``  one ``integrate.integrate`` call over an empty span [µs] (the fixed cost of
+  a call: buffers, the numba dispatcher);
 * ``rhs``       one RHS evaluation in a compiled loop over the run's own states [ns];
 * ``rhs_share`` n_rhs × rhs / kernel: the share of the kernel spent inside the RHS;
 * the step-size statistics of the run (median h, and h·|λ_max| with λ_max the largest
@@ -35,7 +36,6 @@ import numpy as np
 from numba import njit
 
 from hydrodrive import integrate as I
-from hydrodrive.models.rhs import outputs_many, rhs
 from hydrodrive.models.system import build
 from hydrodrive.reproduce.cases import TABLE3_CASES
 from hydrodrive.simulation import _segments, simulate
@@ -43,18 +43,22 @@ from hydrodrive.simulation import _segments, simulate
 MODELS = (("generalised", "exact"), ("generalised", "numerical"), ("fundamental", "exact"))
 
 
-@njit(cache=False)
-def _rhs_loop(ts, trefs, ys, P, IP, terms, table, fterms, ftable, ctrl, reps):
-    dy = np.empty(ys.shape[1])
-    y = np.empty(ys.shape[1])
-    acc = 0.0
-    for _ in range(reps):
-        for i in range(ts.shape[0]):
-            for j in range(y.shape[0]):  # copy, not a view: no reference counting per call
-                y[j] = ys[i, j]
-            rhs(ts[i], trefs[i], y, P, IP, terms, table, fterms, ftable, ctrl, dy)
-            acc += dy[3]
-    return acc
+def _rhs_loop_for(rhs):
+    """A compiled loop that evaluates ``rhs`` at every stored state ``reps`` times."""
+    @njit(cache=False)
+    def loop(ts, trefs, ys, args, reps):
+        dy = np.empty(ys.shape[1])
+        y = np.empty(ys.shape[1])
+        acc = 0.0
+        for _ in range(reps):
+            for i in range(ts.shape[0]):
+                for j in range(y.shape[0]):  # a copy, not a view: no reference counting
+                    y[j] = ys[i, j]
+                rhs(ts[i], trefs[i], y, args, dy)
+                acc += dy[0]
+        return acc
+
+    return loop
 
 
 def _best(fn, repeats):
@@ -68,27 +72,14 @@ def _best(fn, repeats):
 
 
 def _kernel_only(system, y0, t_end, rtol):
-    """The compiled loop of _run_compiled (integrate.bind(rhs_packed)) in one call, storing
-    every step, without the Python around it; returns the work-counter record."""
-    from hydrodrive.integrate.loop import new_state
-    from hydrodrive.models.rhs import rhs_packed
-
+    """The compiled loop of ``simulate()`` (``integrate.integrate`` on the assembly's RHS) in
+    one call (no pauses), every step stored; returns the :class:`hydrodrive.integrate.Run`."""
     segs = _segments(system, t_end)
     atol_v = rtol * system.scales
-    kern = I.bind(rhs_packed)
-    n = y0.shape[0]
-    cap = 400_000
-    ts, trefs, ys = np.empty(cap), np.empty(cap), np.empty((cap, n))
-    empty = np.empty(0)
 
     def run():
-        y = y0.copy()
-        st, cnt = new_state()
-        st[0]["nstore"] = 1
-        kern(system.args, y, np.empty(n), segs, empty, ts, trefs, ys, True,
-             I.METHODS["auto"], I.STIFF_H, rtol, atol_v, system.weights, 10**7, np.inf,
-             10**9, st, cnt)
-        return cnt[0]
+        return I.integrate(system.rhs, system.args, y0, segs, rtol=rtol, atol=atol_v,
+                           weights=system.weights, budget=10**9)
 
     return run
 
@@ -106,8 +97,8 @@ def _jac_lambda(system, t, tref, y):
         ym = y.copy()
         yp[j] += d
         ym[j] -= d
-        rhs(t, tref, yp, *system.args, f1)
-        rhs(t, tref, ym, *system.args, f2)
+        system.rhs(t, tref, yp, system.args, f1)
+        system.rhs(t, tref, ym, system.args, f2)
         J[:, k] = (f1[idx] - f2[idx]) / (2 * d)
     return float(np.max(np.abs(np.linalg.eigvals(J))))
 
@@ -122,7 +113,7 @@ def profile(repeats: int = 20, rtol: float = 1e-6) -> list[dict]:
                                 x_factor=xf, rtol=rtol)
 
             call()  # warm-up
-            t_call, res = _best(call, repeats)
+            t_call, _ = _best(call, repeats)
             t_wall = min(call().stats.wall_time for _ in range(repeats))
 
             def link(case=case, model=model, xf=xf):
@@ -132,24 +123,17 @@ def profile(repeats: int = 20, rtol: float = 1e-6) -> list[dict]:
             t_build, (system, y0) = _best(link, repeats)
             kern = _kernel_only(system, y0, case.t_end, rtol)
             kern()
-            t_kernel, stats = _best(kern, repeats)
-            ts = res.t
-            trefs = np.empty_like(ts)
-            for a, b, tref in _segments(system, case.t_end):
-                trefs[(ts >= a) & (ts <= b)] = tref
-            ys = np.column_stack([res.xs, np.zeros_like(ts), res.x, res.v,
-                                  res.ple if model == "generalised" else res.p1,
-                                  np.zeros_like(ts) if model == "generalised" else res.p2,
-                                  np.zeros_like(ts)])
-            ys = np.ascontiguousarray(ys)
-            out_args = (system.P, system.IP, system.terms, system.table, system.ctrl)
-            outputs_many(ts, trefs, ys, *out_args)
-            t_out, _ = _best(lambda ts=ts, trefs=trefs, ys=ys, oa=out_args:
-                             outputs_many(ts, trefs, ys, *oa), repeats)
+            t_kernel, run = _best(kern, repeats)
+            stats = run.counters
+            ts, trefs, ys = run.ts, run.trefs, np.ascontiguousarray(run.ys)
+            system.outputs_many(ts, trefs, ys)
+            t_out, _ = _best(lambda ts=ts, trefs=trefs, ys=ys, s=system:
+                             s.outputs_many(ts, trefs, ys), repeats)
             reps = max(1, 200_000 // ts.size)
-            _rhs_loop(ts[:2], trefs[:2], ys[:2], *system.args, 1)
-            t_rhs, _ = _best(lambda ts=ts, trefs=trefs, ys=ys, s=system, r=reps:
-                             _rhs_loop(ts, trefs, ys, *s.args, r), max(3, repeats // 4))
+            loop = _rhs_loop_for(system.rhs)
+            loop(ts[:2], trefs[:2], ys[:2], system.args, 1)
+            t_rhs, _ = _best(lambda ts=ts, trefs=trefs, ys=ys, s=system, r=reps, f=loop:
+                             f(ts, trefs, ys, s.args, r), max(3, repeats // 4))
             ns_rhs = t_rhs / (reps * ts.size) * 1e9
             t_seg, _ = _best(lambda s=system, c=case: _segments(s, c.t_end), repeats)
             k0 = _kernel_only(system, y0, 1e-300, rtol)   # a span with nothing to do
@@ -165,8 +149,8 @@ def profile(repeats: int = 20, rtol: float = 1e-6) -> list[dict]:
             for rt in (1e-5, 1e-6, 1e-7, 1e-8):
                 k = _kernel_only(system, y0, case.t_end, rt)
                 k()
-                tk, st = _best(k, max(3, repeats // 4))
-                scaling[f"{rt:g}"] = {"steps": int(st["steps"]), "kernel_ms": tk * 1e3}
+                tk, rr = _best(k, max(3, repeats // 4))
+                scaling[f"{rt:g}"] = {"steps": int(rr.counters["steps"]), "kernel_ms": tk * 1e3}
             rows.append({
                 "case": case.name, "model": model, "x_factor": xf if model == "generalised"
                 else None,

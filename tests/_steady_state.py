@@ -2,7 +2,7 @@
 
 Written from the equations (docs/specification.md §2-3, paper eqs 6-7, 17-22, 27) with
 scipy's brentq, sharing
-no code with hydrodrive's kernels: if a kernel or the linking in ``models/rhs.py`` is wrong,
+no code with hydrodrive's kernels: if a kernel or the linking in ``models/assemblies.py`` is wrong,
 these disagree with ``simulate()``.
 
 Steady state at constant spool xs and load F: dP/dt = 0, so the flows equal the displacement

@@ -27,8 +27,8 @@ The limits (SI, gauge pressures):
   contact. The stops are penalty springs
   (``cylinder.endstop_stiffness``, ``endstop_damping``, ``physics/load.py``), so what happens
   during a contact depends on that assumed stiffness; a penetration deeper than a chamber's
-  dead volume allows would make that chamber's volume negative (``models/rhs.py`` holds it at
-  a floor instead), which no real cylinder does.
+  dead volume allows would make that chamber's volume negative (``physics/chambers.py`` holds
+  it at a floor instead), which no real cylinder does.
 
 The trajectories are checked at their samples: with a coarse ``output_dt`` a short excursion
 between two samples can be missed (``output_dt=None`` keeps every accepted step).

@@ -21,6 +21,13 @@ _AT_UNITS = {"xs": "m", "v": "m/s", "u": "V"}
 _AT_HELP = ('Operating point: "xs=10 um" (spool position), "v=50 mm/s" (piston velocity) or '
             '"u=2 V" (valve voltage); default v=0 (the hydraulic null).')
 _SET_HELP = 'Override a scenario value, path=value (repeatable), as in `hydrodrive run`.'
+# the operating-point options both commands take
+_AtOption = Annotated[str | None, typer.Option("--at", help=_AT_HELP, show_default=False)]
+_XOption = Annotated[str | None, typer.Option(
+    "--x", help='Piston position, e.g. "100 mm" [default: mid-stroke].', show_default=False)]
+_ModelOption = Annotated[str | None, typer.Option(
+    "--model", help="fundamental | generalised [default: the scenario's, else fundamental].",
+    show_default=False)]
 
 
 def _parse_at(text: str | None) -> dict[str, float]:
@@ -68,13 +75,9 @@ def _poles(values) -> list[dict[str, float | None]]:
 @app.command("linearize")
 def linearize(
     scenario: Annotated[Path, typer.Argument(help="Scenario file (TOML).", show_default=False)],
-    at: Annotated[str | None, typer.Option("--at", help=_AT_HELP, show_default=False)] = None,
-    x: Annotated[str | None, typer.Option(
-        "--x", help='Piston position, e.g. "100 mm" [default: mid-stroke].',
-        show_default=False)] = None,
-    model: Annotated[str | None, typer.Option(
-        "--model", help="fundamental | generalised [default: the scenario's, else "
-        "fundamental].", show_default=False)] = None,
+    at: _AtOption = None,
+    x: _XOption = None,
+    model: _ModelOption = None,
     sets: Annotated[list[str] | None, typer.Option(
         "--set", help=_SET_HELP, show_default=False)] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output (SI).")] = False,
@@ -150,13 +153,9 @@ def bode(
     input: Annotated[str, typer.Option("--input", help="u | force.")] = "u",
     output: Annotated[str, typer.Option(
         "--output", help="x | v | p1 | p2 | pl | q1 | q2.")] = "v",
-    at: Annotated[str | None, typer.Option("--at", help=_AT_HELP, show_default=False)] = None,
-    x: Annotated[str | None, typer.Option(
-        "--x", help='Piston position, e.g. "100 mm" [default: mid-stroke].',
-        show_default=False)] = None,
-    model: Annotated[str | None, typer.Option(
-        "--model", help="fundamental | generalised [default: the scenario's, else "
-        "fundamental].", show_default=False)] = None,
+    at: _AtOption = None,
+    x: _XOption = None,
+    model: _ModelOption = None,
     measure: Annotated[bool, typer.Option(
         "--measure", help="Also measure the response on the simulator (stepped sines).")]
     = False,

@@ -188,8 +188,6 @@ class Assembly:
     outputs_many : callable
         ``outputs_many(ts, trefs, ys, args) -> ndarray (n, len(layout.outputs))``, around
         the compiled ``outputs_into(ts, trefs, ys, args, res, dy)``.
-    code : int
-        Position in :data:`ASSEMBLIES`.
     ix : tuple
         The offsets the compiled functions are specialised on (a named tuple of ints).
     """
@@ -199,11 +197,10 @@ class Assembly:
     layout: Layout
     rhs: Any
     outputs_many: Any
-    code: int
     ix: tuple
 
 
-def _make(model: str, stages: tuple[str, ...], code: int) -> Assembly:
+def _make(model: str, stages: tuple[str, ...]) -> Assembly:
     comps = (VALVE, *(STAGES[s][1] for s in stages), PORTS, FLUID, CYLINDER, LOAD,
              ACTUATORS[model], CONTROLLER)
     lay = derive(comps)
@@ -216,14 +213,14 @@ def _make(model: str, stages: tuple[str, ...], code: int) -> Assembly:
              lay.s0[act], lay.s0["load"], lay.s0["controller"], lay.i0[act], lay.i0["load"],
              *(lay.output(o) for o in OUTPUTS), lay.fingerprint)
     rhs, outputs_many = _COMPILE[model](ix, len(lay.outputs), lay.n_states)
-    return Assembly(model, stages, lay, rhs, outputs_many, code, ix)
+    return Assembly(model, stages, lay, rhs, outputs_many, ix)
 
 
 #: Every assembly: (model, stages) → Assembly (compiled lazily, on first use).
 ASSEMBLIES: dict[tuple[str, tuple[str, ...]], Assembly] = {}
 for _m in MODELS:
     for _c in CHAINS:
-        ASSEMBLIES[(_m, _c)] = _make(_m, _c, len(ASSEMBLIES))
+        ASSEMBLIES[(_m, _c)] = _make(_m, _c)
 
 
 def assembly(model: str, stages: tuple[str, ...]) -> Assembly:

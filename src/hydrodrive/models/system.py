@@ -31,8 +31,7 @@ class System:
     x_method : str
         X-factor method (generalised model).
     P, IP : ndarray
-        Float parameters [SI] and integer switches, laid out by ``assembly.layout``
-        (``IP`` ends with the assembly's code, for :mod:`hydrodrive.models.rhs`).
+        Float parameters [SI] and integer switches, laid out by ``assembly.layout``.
     terms, table, ctrl : ndarray
         The packed command (valve voltage [V] or controller reference).
     fterms, ftable : ndarray
@@ -271,9 +270,8 @@ def build(drive: Drive, command, *, model: str = "generalised", x_factor: str = 
     force = drive.load.force
     force_is_signal = hasattr(force, "pack")
     P = lay.pack(drive)
-    IP = np.append(lay.pack_switches({"x_method": METHOD_CODES[x_factor],
-                                      "x_rate": 1 if x_rate else 0,
-                                      "force_signal": 1 if force_is_signal else 0}), asm.code)
+    IP = lay.pack_switches({"x_method": METHOD_CODES[x_factor], "x_rate": 1 if x_rate else 0,
+                            "force_signal": 1 if force_is_signal else 0})
     packed = commands.pack(command)
     if force_is_signal:
         fterms, ftable = force.pack()

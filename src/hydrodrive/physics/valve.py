@@ -10,7 +10,7 @@ saturates in the amplifier, so the command, not the spool, is limited). The spoo
 
 A second-order spool may overshoot the stroke during a fast large step; the port areas then
 use the spool position clipped to the stroke (the spool is on its end stop), see
-:func:`hydrodrive.physics.ports.port_areas`' caller in :mod:`hydrodrive.models.rhs`.
+:func:`hydrodrive.models.components.ports.port_areas`.
 """
 
 from __future__ import annotations

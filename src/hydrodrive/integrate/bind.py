@@ -6,10 +6,10 @@ loop, the Rosenbrock step, the starting-step estimate) call it by the global nam
 copies, so the RHS is a direct call, exactly as if the loop had been written for it.
 
 Why not a jitted function argument: numba types a dispatcher argument by its identity, so
-its on-disk cache never serves the next process (a cold start of ~40 s every time), and a
-first-class function pointer (``numba.types.FunctionType``) is cached but blocks inlining:
-measured on the drive (2-s square wave, store every step, best of 20, loaded 2-core host,
-2026-12-16) 0.45 ms against 0.35-0.37 ms with a direct call.
+its on-disk cache never serves the next process (the whole compile on every start), and a
+first-class function pointer (``numba.types.FunctionType``) is cached but blocks inlining,
+which costs about a quarter of the integration time (docs/architecture.md, "The integrator
+and its RHS").
 
 Each copy is cached under a name made of the RHS's module and name and a digest of its code
 and of its module's source, so editing the RHS's module compiles a fresh copy; numba itself

@@ -239,10 +239,18 @@ def _warm(system: System, y0: np.ndarray) -> None:
     process reads numba's on-disk cache, which would otherwise count as solver time. Nothing
     is integrated here, so no drive, however extreme, can hang in it."""
     from hydrodrive import integrate as I
+    key = (system.rhs, system.assembly.outputs_many)
+    if key in _WARM:  # numba's own check (kern.signatures) costs ~40 µs a call
+        return
     kern = I.bind(system.rhs)
     if not kern.signatures:
         kern.compile(_kernel_signature(system))
     system.outputs_many(np.zeros(1), np.zeros(1), y0[None, :].copy())
+    _WARM.add(key)
+
+
+#: (rhs, outputs) pairs whose compiled kernels this process has loaded
+_WARM: set = set()
 
 
 def _kernel_signature(system: System) -> tuple:

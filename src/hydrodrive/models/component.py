@@ -22,7 +22,9 @@ component").
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -145,11 +147,23 @@ class Layout:
         """Index of output ``name`` in the output vector."""
         return self.outputs.index(name)
 
+    @functools.cached_property
+    def _getters(self) -> tuple[tuple[Callable[[Any], Any], bool], ...]:
+        # (getter, is a tuple) per declared parameter, in P order: packing is on every
+        # simulate() call, so the dotted paths are resolved once per layout
+        return tuple((operator.attrgetter(p.removeprefix("drive.")), p in _WIDTH)
+                     for c in self.components for p in c.params)
+
     def pack(self, drive: Any) -> np.ndarray:
-        """The parameter vector ``P`` [SI] of ``drive`` for this layout."""
+        """The parameter vector ``P`` [SI] of ``drive`` for this layout (the components'
+        :meth:`Component.pack` in order)."""
         vals: list[float] = []
-        for c in self.components:
-            vals.extend(c.pack(drive))
+        for get, wide in self._getters:
+            v = get(drive)
+            if wide:
+                vals.extend(v)
+            else:
+                vals.append(v)
         return np.array(vals, dtype=np.float64)
 
     def pack_switches(self, options: dict[str, int]) -> np.ndarray:

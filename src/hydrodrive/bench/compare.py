@@ -24,8 +24,10 @@ Settings: every contender at ``rtol = 1e-6`` with ``atol = rtol`` per state scal
 hydrodrive's default), and each other contender again at the tolerance where its
 accuracy matches hydrodrive's: ``rtol`` (and ``atol`` with it) tightened by
 half decades from 1e-6 to 1e-12 (:data:`MATCH_RTOLS`) until |x_end − x_ref| ≤ hydrodrive's
-*and* the RMS errors of v, p1 and p2 are too (:data:`MATCH_KEYS`; the final position alone
-can be right by chance, as it is for several contenders at 1e-6).
+*and* the RMS errors of x, v, p1 and p2 over the grid are too (:data:`MATCH_KEYS`). The
+final position alone can be right by chance (an error that changes sign near t_end): the
+final-position target is therefore hydrodrive's final error or its RMS position error,
+whichever is larger (:func:`targets`).
 
 Accuracy: against a reference of the same model from the compiled DOPRI5 at
 ``rtol = 1e-11`` (``solver="rk45"``) on the same grid — the final position error and the RMS
@@ -66,8 +68,9 @@ GRID_DT = 1e-3
 MATCH_RTOLS = (1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12,
                1e-12)
 """Tolerances tried, in order, to match hydrodrive's accuracy (half decades) [-]."""
-MATCH_KEYS = ("err_final_m", "rms_v_m_s", "rms_p1_pa", "rms_p2_pa")
-"""The accuracy measures that must all be ≤ hydrodrive's for a setting to match it."""
+MATCH_KEYS = ("err_final_m", "rms_x_m", "rms_v_m_s", "rms_p1_pa", "rms_p2_pa")
+"""The accuracy measures that must all be ≤ hydrodrive's for a setting to match it
+(:func:`targets`)."""
 MODELS = ("generalised", "fundamental")
 BASELINE = "hydrodrive"
 CONTENDERS = ("hydrodrive", "scipy-LSODA", "scipy-DOP853", "cvode-BDF", "cvode-Adams")
@@ -77,7 +80,7 @@ ROW_KEYS = (
     "case", "model", "contender", "setting", "rtol", "repeats", "wall_s", "wall_median_s",
     "call_s", "call_median_s", "ratio_wall", "ratio_wall_median", "ratio_call",
     "ratio_call_median", "realtime_factor", "n_steps", "n_rhs", "n_rhs_calls", "n_jac",
-    "x_final_m", "x_ref_m", "err_final_m", "rms_v_m_s", "rms_p1_pa", "rms_p2_pa",
+    "x_final_m", "x_ref_m", "err_final_m", "rms_x_m", "rms_v_m_s", "rms_p1_pa", "rms_p2_pa",
     "matches_hydrodrive", "warnings",
 )
 """Keys of every row of :func:`rows_from_entries`, in this order (None where not applicable)."""
@@ -154,8 +157,9 @@ def accuracy(res, ref) -> dict:
     Returns
     -------
     dict
-        ``err_final_m`` |x_end − x_ref,end| [m]; ``rms_v_m_s`` [m/s], ``rms_p1_pa`` and
-        ``rms_p2_pa`` [Pa]: root mean square of the differences over the grid.
+        ``err_final_m`` |x_end − x_ref,end| [m]; ``rms_x_m`` [m], ``rms_v_m_s`` [m/s],
+        ``rms_p1_pa`` and ``rms_p2_pa`` [Pa]: root mean square of the differences over the
+        grid.
     """
     import numpy as np
 
@@ -165,7 +169,8 @@ def accuracy(res, ref) -> dict:
     def rms(a, b):
         return float(np.sqrt(np.mean((np.asarray(a) - np.asarray(b)) ** 2)))
 
-    return {"err_final_m": float(abs(res.x[-1] - ref.x[-1])), "rms_v_m_s": rms(res.v, ref.v),
+    return {"err_final_m": float(abs(res.x[-1] - ref.x[-1])), "rms_x_m": rms(res.x, ref.x),
+            "rms_v_m_s": rms(res.v, ref.v),
             "rms_p1_pa": rms(res.p1, ref.p1), "rms_p2_pa": rms(res.p2, ref.p2)}
 
 
@@ -196,14 +201,25 @@ def _entry(case, model, contender, rtol, setting, ref, grid_dt) -> dict:
             "wall": [], "call": []}
 
 
-def matches(e: dict, target: dict) -> bool:
-    """Whether every :data:`MATCH_KEYS` error of entry ``e`` is ≤ that of ``target``."""
-    return all(e[k] <= target[k] for k in MATCH_KEYS)
+def targets(base: dict) -> dict:
+    """The errors to match, from hydrodrive's entry ``base``: its :data:`MATCH_KEYS` errors,
+    the final-position one raised to its RMS position error if that is larger [SI]."""
+    out = {k: base[k] for k in MATCH_KEYS}
+    out["err_final_m"] = max(base["err_final_m"], base["rms_x_m"])
+    return out
 
 
-def match_tolerance(case, model: str, contender: str, target: dict, ref, *,
+def matches(e: dict, base: dict) -> bool:
+    """Whether every :data:`MATCH_KEYS` error of entry ``e`` is ≤ the :func:`targets` of
+    hydrodrive's entry ``base``."""
+    t = targets(base)
+    return all(e[k] <= t[k] for k in MATCH_KEYS)
+
+
+def match_tolerance(case, model: str, contender: str, base: dict, ref, *,
                     rtols: Iterable[float] = MATCH_RTOLS, grid_dt: float = GRID_DT) -> dict:
-    """The first of ``rtols`` at which ``contender`` :func:`matches` ``target`` (an entry).
+    """The first of ``rtols`` at which ``contender`` :func:`matches` hydrodrive's entry
+    ``base``.
 
     Returns
     -------
@@ -222,7 +238,7 @@ def match_tolerance(case, model: str, contender: str, target: dict, ref, *,
             break
         tried.append((rtol, e["err_final_m"]))
         last = e
-        if matches(e, target):
+        if matches(e, base):
             return {**e, "matched": True, "tried": tried}
     if last is None:
         return {"matched": False, "tried": tried}
@@ -298,7 +314,8 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
     dict
         ``entries`` (one per case, model and setting: accuracy, counts and the ``wall`` and
         ``call`` times [s] of every round), ``references`` (per case and model: ``x_ref_m``,
-        ``ref_uncertainty`` — :func:`accuracy` of the 1e-10 run against the 1e-11 one),
+        ``ref_uncertainty`` — :func:`accuracy` of the 1e-10 run against the 1e-11 one —
+        and ``match_targets``, :func:`targets`),
         ``notes``, ``load_before`` and ``load_after`` (1-, 5-, 15-minute load averages),
         ``contenders``, ``repeats``, ``rtol``, ``grid_dt``.
     """
@@ -323,6 +340,7 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
                          "ref_uncertainty": accuracy(chk, ref)})
             group = [_entry(case, model, c, RTOL, "common", ref, grid_dt) for c in run]
             target = group[0]
+            refs[-1]["match_targets"] = targets(target)
             for c in run[1:] if match else ():
                 same = next(e for e in group if e["contender"] == c)
                 if matches(same, target):  # already at the common tolerance
@@ -411,9 +429,9 @@ def rows_from_entries(entries: list[dict]) -> list[dict]:
 
 
 def markdown(rows: list[dict]) -> str:
-    """The rows as a Markdown table (times in ms, errors in µm, m/s and kPa)."""
+    """The rows as a Markdown table (times in ms, errors in µm, mm/s and kPa)."""
     head = ("| case | model | contender | setting | rtol | wall ms | × hydrodrive | call ms "
-            "| × (call) | RHS | |x − ref| µm | RMS v mm/s | RMS p1 kPa | RMS p2 kPa |")
+            "| × (call) | RHS | |x − ref| µm | RMS x µm | RMS v mm/s | RMS p1 kPa | RMS p2 kPa |")
     lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
     for r in rows:
         lines.append(
@@ -421,7 +439,8 @@ def markdown(rows: list[dict]) -> str:
             f"| {r['rtol']:g} | {r['wall_s'] * 1e3:.3g} | {r['ratio_wall']:.3g} "
             f"| {r['call_s'] * 1e3:.3g} | {r['ratio_call']:.3g} "
             f"| {r['n_rhs_calls'] if r['n_rhs_calls'] is not None else r['n_rhs']} "
-            f"| {r['err_final_m'] * 1e6:.2g} | {r['rms_v_m_s'] * 1e3:.2g} "
+            f"| {r['err_final_m'] * 1e6:.2g} | {r['rms_x_m'] * 1e6:.2g} "
+            f"| {r['rms_v_m_s'] * 1e3:.2g} "
             f"| {r['rms_p1_pa'] * 1e-3:.2g} | {r['rms_p2_pa'] * 1e-3:.2g} |")
     return "\n".join(lines)
 

@@ -178,6 +178,72 @@ def sim(
     typer.echo(verdict)
 
 
+_COMPARE_COLUMNS = [
+    ("case", "case", ""), ("model", "model", ""), ("contender", "contender", ""),
+    ("setting", "setting", ""), ("rtol", "rtol", ".0e"), ("wall_ms", "wall ms", ".3g"),
+    ("ratio_wall", "× hydrodrive", ".3g"), ("call_ms", "call ms", ".3g"),
+    ("ratio_call", "× (call)", ".3g"), ("rhs", "RHS", ""), ("err_final_um", "|x−ref| µm", ".2g"),
+    ("rms_x_um", "RMS x µm", ".2g"), ("rms_v_mm_s", "RMS v mm/s", ".2g"),
+    ("rms_p1_kpa", "RMS p1 kPa", ".2g"), ("rms_p2_kpa", "RMS p2 kPa", ".2g"),
+]
+
+
+@bench_app.command("compare")
+def compare(
+    repeats: int = typer.Option(5, "--repeats", help="Timed rounds; each figure is the best."),
+    case: Annotated[list[str] | None, typer.Option(
+        "--case", help="square, sawtooth or underlap-sine (repeatable); default all."
+    )] = None,
+    model: Annotated[list[str] | None, typer.Option(
+        "--model", help="generalised or fundamental (repeatable); default both."
+    )] = None,
+    fmt: str = typer.Option("table", "--format", help="table, csv or json (the whole record)."),
+) -> None:
+    """Side by side: hydrodrive vs scipy LSODA/DOP853 and CVODE on the same compiled RHS."""
+    from hydrodrive.cli.xfactor import _check_format, emit
+    from hydrodrive.errors import ParameterError
+
+    _check_format(fmt)
+    if repeats < 1:
+        raise ParameterError("--repeats", repeats, "must be an integer >= 1")
+    from hydrodrive.paper import TABLE3_CASES
+
+    names = [f().name for f in TABLE3_CASES]
+    for c in case or ():
+        if c not in names:
+            raise ParameterError("--case", c, "must be one of " + ", ".join(names))
+    import json
+
+    from hydrodrive.bench.compare import MODELS, run
+    from hydrodrive.bench.sim import machine
+
+    for m in model or ():
+        if m not in MODELS:
+            raise ParameterError("--model", m, "must be one of " + ", ".join(MODELS))
+    record = run(cases=case or None, models=model or MODELS, repeats=repeats,
+                 progress=lambda what: typer.echo(f"running: {what}", err=True))
+    record["machine"] = machine()
+    if fmt == "json":
+        typer.echo(json.dumps({k: v for k, v in record.items() if k != "entries"}, indent=1))
+        for note in record["notes"]:
+            typer.echo(f"note: {note}", err=True)
+        return
+    rows = record["rows"]
+    for r in rows:
+        r.update(wall_ms=r["wall_s"] * 1e3, call_ms=r["call_s"] * 1e3,
+                 rhs=r["n_rhs_calls"] if r["n_rhs_calls"] is not None else r["n_rhs"],
+                 err_final_um=r["err_final_m"] * 1e6, rms_x_um=r["rms_x_m"] * 1e6,
+                 rms_v_mm_s=r["rms_v_m_s"] * 1e3,
+                 rms_p1_kpa=r["rms_p1_pa"] * 1e-3, rms_p2_kpa=r["rms_p2_pa"] * 1e-3)
+    load = (record["load_before"] or ["?"])[0], (record["load_after"] or ["?"])[0]
+    emit(rows, _COMPARE_COLUMNS, fmt,
+         f"hydrodrive bench compare: the paper's Table 3 cases on the same compiled RHS, "
+         f"{record['grid_dt'] * 1e3:g}-ms grid, best of {repeats} alternating rounds "
+         f"(wall = integration, call = the whole call; 1-min load {load[0]} → {load[1]})")
+    for note in record["notes"]:
+        typer.echo(f"note: {note}", err=fmt != "table")
+
+
 @bench_app.command("freqresp")
 def freqresp(
     repeats: int = typer.Option(3, "--repeats", help="Timed sweeps per case; the best is kept."),

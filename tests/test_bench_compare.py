@@ -56,6 +56,22 @@ def test_ratios_are_computed_from_the_rounds():
     assert o["wall_median_s"] == 20.0 and o["realtime_factor"] == 2.0 / 9.0
     assert o["repeats"] == 3 and o["matches_hydrodrive"] is False  # 2e-7 m > 1e-7 m
     assert list(o) == list(compare.ROW_KEYS)
+    assert o["wall_grid_s"] is None and o["ratio_wall_grid"] is None  # not timed on a grid
+
+
+def test_grid_ratios_are_computed_from_their_own_rounds():
+    base = _fake("hydrodrive", [1.0, 1.0], [2.0, 2.0], err=1e-7)
+    other = _fake("scipy-LSODA", [10.0, 10.0], [20.0, 20.0], err=1e-7)
+    base.update(wall_grid=[2.0, 4.0], call_grid=[3.0, 5.0])
+    other.update(wall_grid=[50.0, 40.0], call_grid=[60.0, 45.0])
+    _, o = compare.rows_from_entries([base, other])
+    assert o["ratio_wall"] == 10.0 and o["ratio_call"] == 10.0
+    assert o["wall_grid_s"] == 40.0 and o["ratio_wall_grid"] == 20.0  # 40 / 2
+    assert o["ratio_wall_grid_median"] == 17.5  # median of 50/2, 40/4
+    assert o["ratio_call_grid"] == 15.0 and o["ratio_call_grid_median"] == 14.5
+    other["wall_grid"] = [50.0]
+    with pytest.raises(ValueError, match="same rounds"):
+        compare.rows_from_entries([base, other])
 
 
 def test_matching_needs_every_error_and_a_floored_final_target():
@@ -85,12 +101,16 @@ def test_time_rounds_alternates_and_rotates():
         class stats:
             wall_time = 0.5
 
-    entries = [{"name": n, "wall": [], "call": []} for n in "abc"]
-    compare.time_rounds(entries, lambda e: order.append(e["name"]) or R, 3)
-    assert order == list("abc" "bca" "cab")
+    entries = [{"name": n, "wall": [], "call": [], "wall_grid": [], "call_grid": []}
+               for n in "ab"]
+    compare.time_rounds(entries, lambda e, o: order.append(e["name"] + o[0]) or R, 3)
+    # (entry, output) pairs a-steps, a-grid, b-steps, b-grid, rotated by one per round
+    assert order == ["as", "ag", "bs", "bg", "ag", "bs", "bg", "as", "bs", "bg", "as", "ag"]
     for e in entries:
-        assert e["wall"] == [0.5] * 3 and len(e["call"]) == 3
-        assert all(c >= 0.0 for c in e["call"])
+        for key in ("wall", "wall_grid"):
+            assert e[key] == [0.5] * 3
+        assert len(e["call"]) == len(e["call_grid"]) == 3
+        assert all(c >= 0.0 for c in e["call"] + e["call_grid"])
 
 
 # --- a real run on one short case ----------------------------------------------------------
@@ -102,7 +122,10 @@ def test_every_setting_is_timed_in_the_same_rounds(record):
     assert {r["contender"] for r in rows} == {"hydrodrive", "scipy-LSODA", "scipy-DOP853"}
     for r in rows:
         assert r["repeats"] == 2 and 0.0 < r["wall_s"] <= r["call_s"]
+        assert 0.0 < r["wall_grid_s"] <= r["call_grid_s"]
         assert r["n_rhs"] > 0 and r["n_steps"] > 0
+        # the grid does not change the steps of hydrodrive or scipy: same final position
+        assert r["x_final_steps_m"] == r["x_final_m"]
     assert seen[0].startswith("square, generalised: references")
     assert any("timing" in s for s in seen)
     assert len(rec["load_before"]) == 3 and len(rec["load_after"]) == 3

@@ -34,14 +34,21 @@ Accuracy: against a reference of the same model from the compiled DOPRI5 at
 differences of v, p1 and p2 over the grid; a second reference at ``rtol = 1e-10`` bounds the
 reference's own error.
 
-Timing: after an untimed run of every setting (numba cache load, scipy import), ``repeats``
-rounds, each running every setting once, the order rotated by one from round to round,
-with Python's garbage collector paused; ``wall`` is the integration only
-(``Result.stats.wall_time``), ``call`` the whole call (linking, integration, outputs,
-validity check, Result). Each figure is the best of the rounds; a ratio is the
-contender's best over hydrodrive's best in the same rounds (``*_median`` ratios: the median
-over the rounds of the round's own ratio). The 1-minute load average is recorded before
-and after.
+Timing: after untimed runs of every setting (numba cache load, scipy import), ``repeats``
+rounds, each running every setting once in each output mode — every accepted step
+(``output_dt=None``, the integrator alone) and the 1-ms grid (each integrator's own
+interpolant: DOPRI5's order-4 one in the compiled loop, scipy's ``dense_output``, CVODE's
+Nordsieck history) — the order rotated by one from round to round, with Python's garbage
+collector paused. ``wall`` is the integration only (``Result.stats.wall_time``), ``call``
+the whole call (linking, integration, outputs, validity check, Result). Each figure is the
+best of the rounds; a ratio is the contender's best over hydrodrive's best in the same
+rounds (``*_median`` ratios: the median over the rounds of the round's own ratio). The
+1-, 5- and 15-minute load averages are recorded before and after.
+
+The accuracy is that of the grid run. The steps of the two modes are the same for
+hydrodrive and scipy (the interpolants do not steer the step size; DOP853's costs 3 more
+RHS evaluations per step); CVODE's first step is bounded by the first output time, so its
+two runs differ slightly (``x_final_steps_m`` is the step-only run's final position).
 """
 
 from __future__ import annotations
@@ -79,7 +86,10 @@ CONTENDERS = ("hydrodrive", "scipy-LSODA", "scipy-DOP853", "cvode-BDF", "cvode-A
 ROW_KEYS = (
     "case", "model", "contender", "setting", "rtol", "repeats", "wall_s", "wall_median_s",
     "call_s", "call_median_s", "ratio_wall", "ratio_wall_median", "ratio_call",
-    "ratio_call_median", "realtime_factor", "n_steps", "n_rhs", "n_rhs_calls", "n_jac",
+    "ratio_call_median", "wall_grid_s", "wall_grid_median_s", "call_grid_s",
+    "call_grid_median_s", "ratio_wall_grid", "ratio_wall_grid_median", "ratio_call_grid",
+    "ratio_call_grid_median", "realtime_factor", "n_steps", "n_rhs", "n_rhs_calls", "n_jac",
+    "n_rhs_grid", "x_final_steps_m",
     "x_final_m", "x_ref_m", "err_final_m", "rms_x_m", "rms_v_m_s", "rms_p1_pa", "rms_p2_pa",
     "matches_hydrodrive", "warnings",
 )
@@ -184,21 +194,19 @@ def _quiet(fn, *a, **kw):
 
 
 def _entry(case, model, contender, rtol, setting, ref, grid_dt) -> dict:
-    """An untimed run of one setting: its accuracy and work counts (also the warm-up)."""
+    """Untimed runs of one setting (also its warm-up): the accuracy from the grid run, the
+    work counts from the step-only run (and the grid run's RHS count)."""
     calls = [0] if contender.startswith("cvode-") else None
-    res, notes = _quiet(run_one, case, model, contender, rtol, grid_dt=grid_dt, calls=calls)
-    st = res.stats
-    n_steps = st.n_steps
-    if contender.startswith("cvode-"):  # steps: a run that keeps every internal step
-        steps, _ = _quiet(cvode.simulate_cvode, case.drive, case.command, case.t_end,
-                          model=model, rtol=rtol, method=contender.split("-", 1)[1])
-        n_steps = steps.stats.n_steps
+    res, notes = _quiet(run_one, case, model, contender, rtol, grid_dt=grid_dt)
+    steps, _ = _quiet(run_one, case, model, contender, rtol, grid_dt=None, calls=calls)
+    st = steps.stats
     return {"case": case.name, "model": model, "contender": contender, "setting": setting,
-            "rtol": rtol, "n_steps": n_steps, "n_rhs": st.n_rhs,
+            "rtol": rtol, "n_steps": st.n_steps, "n_rhs": st.n_rhs,
             "n_rhs_calls": None if calls is None else calls[0], "n_jac": st.n_jac,
-            "t_end": float(case.t_end), "x_final_m": float(res.x[-1]),
-            "x_ref_m": float(ref.x[-1]), **accuracy(res, ref), "warnings": notes,
-            "wall": [], "call": []}
+            "n_rhs_grid": res.stats.n_rhs, "t_end": float(case.t_end),
+            "x_final_m": float(res.x[-1]), "x_ref_m": float(ref.x[-1]),
+            "x_final_steps_m": float(steps.x[-1]), **accuracy(res, ref), "warnings": notes,
+            "wall": [], "call": [], "wall_grid": [], "call_grid": []}
 
 
 def targets(base: dict) -> dict:
@@ -245,21 +253,34 @@ def match_tolerance(case, model: str, contender: str, base: dict, ref, *,
     return {**last, "matched": False, "tried": tried}
 
 
-def time_rounds(entries: list[dict], runner: Callable[[dict], object], repeats: int) -> None:
-    """Time every entry ``repeats`` times, round by round, appending to its ``wall`` and
-    ``call`` lists [s]; round k starts at entry k mod len(entries) (rotated order)."""
+OUTPUTS = ("steps", "grid")
+"""Timed output modes: every accepted step (``output_dt=None``) and the common grid."""
+
+
+def time_rounds(entries: list[dict], runner: Callable[[dict, str], object], repeats: int,
+                outputs: Iterable[str] = OUTPUTS) -> None:
+    """Time every entry in every output mode ``repeats`` times, round by round.
+
+    ``runner(entry, output)`` runs one setting and returns its Result; the integration time
+    (``stats.wall_time``) and the whole call [s] are appended to the entry's ``wall`` and
+    ``call`` lists (output "steps") or ``wall_grid`` and ``call_grid`` ("grid"). Round k
+    starts at item k mod n of the n (entry, output) pairs: the order rotates, so no setting
+    always runs first or right after another.
+    """
+    items = [(e, o) for e in entries for o in outputs]
     enabled = gc.isenabled()
     gc.collect()
     gc.disable()
     try:
+        n = len(items)
         for k in range(repeats):
-            n = len(entries)
             for i in range(n):
-                e = entries[(i + k) % n]
+                e, o = items[(i + k) % n]
+                sfx = "" if o == "steps" else "_" + o
                 t0 = time.perf_counter()
-                res = runner(e)
-                e["call"].append(time.perf_counter() - t0)
-                e["wall"].append(res.stats.wall_time)
+                res = runner(e, o)
+                e["call" + sfx].append(time.perf_counter() - t0)
+                e["wall" + sfx].append(res.stats.wall_time)
     finally:
         if enabled:
             gc.enable()
@@ -359,8 +380,9 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
                                  f"errors tried: {m['tried']})")
                 group.append(m)
             say(f"{case.name}, {model}: timing {len(group)} settings x {repeats} rounds")
-            time_rounds(group, lambda e, _c=case, _m=model: _quiet(
-                run_one, _c, _m, e["contender"], e["rtol"], grid_dt=grid_dt)[0], repeats)
+            time_rounds(group, lambda e, o, _c=case, _m=model: _quiet(
+                run_one, _c, _m, e["contender"], e["rtol"],
+                grid_dt=grid_dt if o == "grid" else None)[0], repeats)
             entries.extend(group)
     return {"entries": entries, "references": refs, "notes": notes,
             "load_before": load_before, "load_after": _load(), "contenders": run,
@@ -372,6 +394,23 @@ def _load() -> list[float] | None:
         return [round(x, 2) for x in os.getloadavg()]
     except (AttributeError, OSError):
         return None
+
+
+def _ratios(e: dict, b: dict, sfx: str) -> dict:
+    """Best and median times of ``e`` for one output mode (``sfx`` "" or "_grid") and the
+    ratios to the baseline ``b``: best over best, and the median of the rounds' ratios."""
+    w, c, bw, bc = e["wall" + sfx], e["call" + sfx], b["wall" + sfx], b["call" + sfx]
+    if len(w) != len(bw) or len(c) != len(w) or not w:
+        raise ValueError(f"{e['case']}, {e['model']}, {e['contender']}: not timed in the "
+                         "same rounds as hydrodrive")
+    return {
+        f"wall{sfx}_s": min(w), f"wall{sfx}_median_s": statistics.median(w),
+        f"call{sfx}_s": min(c), f"call{sfx}_median_s": statistics.median(c),
+        f"ratio_wall{sfx}": min(w) / min(bw),
+        f"ratio_wall{sfx}_median": statistics.median(x / y for x, y in zip(w, bw, strict=True)),
+        f"ratio_call{sfx}": min(c) / min(bc),
+        f"ratio_call{sfx}_median": statistics.median(x / y for x, y in zip(c, bc, strict=True)),
+    }
 
 
 def rows_from_entries(entries: list[dict]) -> list[dict]:
@@ -386,15 +425,16 @@ def rows_from_entries(entries: list[dict]) -> list[dict]:
     ----------
     entries : list of dict
         From :func:`measure`: at least ``case``, ``model``, ``contender``, ``setting``,
-        ``rtol``, ``t_end`` [s], ``wall`` and ``call`` (lists of seconds), the
-        :data:`MATCH_KEYS` errors;
-        the other :data:`ROW_KEYS` are copied when present.
+        ``rtol``, ``t_end`` [s], ``wall`` and ``call`` (lists of seconds, step-only output;
+        ``wall_grid`` and ``call_grid`` for the grid output, optional), the
+        :data:`MATCH_KEYS` errors; the other :data:`ROW_KEYS` are copied when present.
 
     Returns
     -------
     list of dict
-        Keys :data:`ROW_KEYS`; times [s], errors in SI. ``matches_hydrodrive``: the
-        every :data:`MATCH_KEYS` error ≤ hydrodrive's (None for hydrodrive).
+        Keys :data:`ROW_KEYS`; times [s], errors in SI; the ``*_grid`` times and ratios are
+        None if the entries have no grid timings. ``matches_hydrodrive``: every
+        :data:`MATCH_KEYS` error ≤ hydrodrive's :func:`targets` (None for hydrodrive).
     """
     base = {(e["case"], e["model"]): e for e in entries
             if e["contender"] == BASELINE and e["setting"] == "common"}
@@ -403,41 +443,42 @@ def rows_from_entries(entries: list[dict]) -> list[dict]:
         b = base.get((e["case"], e["model"]))
         if b is None:
             raise ValueError(f"no hydrodrive entry for {e['case']}, {e['model']}")
-        if len(e["wall"]) != len(b["wall"]) or not e["wall"]:
-            raise ValueError(f"{e['case']}, {e['model']}, {e['contender']}: not timed in the "
-                             "same rounds as hydrodrive")
-        wall, call = min(e["wall"]), min(e["call"])
-        is_base = e is b
         row = {k: e.get(k) for k in ROW_KEYS}
+        row.update(_ratios(e, b, ""))
+        if e.get("wall_grid") or b.get("wall_grid"):
+            row.update(_ratios(e, b, "_grid"))
+        wall = row["wall_s"]
         row.update({
             "setting": "common + matched" if e.get("matched_too") else e["setting"],
             "repeats": len(e["wall"]),
-            "wall_s": wall, "wall_median_s": statistics.median(e["wall"]),
-            "call_s": call, "call_median_s": statistics.median(e["call"]),
-            "ratio_wall": wall / min(b["wall"]),
-            "ratio_wall_median": statistics.median(
-                w / bw for w, bw in zip(e["wall"], b["wall"], strict=True)),
-            "ratio_call": call / min(b["call"]),
-            "ratio_call_median": statistics.median(
-                c / bc for c, bc in zip(e["call"], b["call"], strict=True)),
             "realtime_factor": e["t_end"] / wall if wall > 0 else math.inf,
-            "matches_hydrodrive": None if is_base else matches(e, b),
+            "matches_hydrodrive": None if e is b else matches(e, b),
             "warnings": list(e.get("warnings") or []),
         })
         rows.append(row)
     return rows
 
 
+def _ms(x) -> str:
+    return "" if x is None else f"{x * 1e3:.3g}"
+
+
+def _x(x) -> str:
+    return "" if x is None else f"{x:.3g}"
+
+
 def markdown(rows: list[dict]) -> str:
     """The rows as a Markdown table (times in ms, errors in µm, mm/s and kPa)."""
-    head = ("| case | model | contender | setting | rtol | wall ms | × hydrodrive | call ms "
-            "| × (call) | RHS | |x − ref| µm | RMS x µm | RMS v mm/s | RMS p1 kPa | RMS p2 kPa |")
-    lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
+    head = ("| case | model | contender | setting | rtol | wall ms | × hydrodrive "
+            "| wall (grid) ms | × (grid) | call ms | × (call) | RHS | \\|x − ref\\| µm "
+            "| RMS x µm | RMS v mm/s | RMS p1 kPa | RMS p2 kPa |")
+    lines = [head, "|" + "---|" * 5 + "--:|" * (head.count(" | ") - 4)]
     for r in rows:
         lines.append(
             f"| {r['case']} | {r['model']} | {r['contender']} | {r['setting']} "
-            f"| {r['rtol']:g} | {r['wall_s'] * 1e3:.3g} | {r['ratio_wall']:.3g} "
-            f"| {r['call_s'] * 1e3:.3g} | {r['ratio_call']:.3g} "
+            f"| {r['rtol']:g} | {_ms(r['wall_s'])} | {_x(r['ratio_wall'])} "
+            f"| {_ms(r['wall_grid_s'])} | {_x(r['ratio_wall_grid'])} "
+            f"| {_ms(r['call_s'])} | {_x(r['ratio_call'])} "
             f"| {r['n_rhs_calls'] if r['n_rhs_calls'] is not None else r['n_rhs']} "
             f"| {r['err_final_m'] * 1e6:.2g} | {r['rms_x_m'] * 1e6:.2g} "
             f"| {r['rms_v_m_s'] * 1e3:.2g} "

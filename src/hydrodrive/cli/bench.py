@@ -181,7 +181,8 @@ def sim(
 _COMPARE_COLUMNS = [
     ("case", "case", ""), ("model", "model", ""), ("contender", "contender", ""),
     ("setting", "setting", ""), ("rtol", "rtol", ".0e"), ("wall_ms", "wall ms", ".3g"),
-    ("ratio_wall", "× hydrodrive", ".3g"), ("call_ms", "call ms", ".3g"),
+    ("ratio_wall", "× hydrodrive", ".3g"), ("wall_grid_ms", "wall (grid) ms", ".3g"),
+    ("ratio_wall_grid", "× (grid)", ".3g"), ("call_ms", "call ms", ".3g"),
     ("ratio_call", "× (call)", ".3g"), ("rhs", "RHS", ""), ("err_final_um", "|x−ref| µm", ".2g"),
     ("rms_x_um", "RMS x µm", ".2g"), ("rms_v_mm_s", "RMS v mm/s", ".2g"),
     ("rms_p1_kpa", "RMS p1 kPa", ".2g"), ("rms_p2_kpa", "RMS p2 kPa", ".2g"),
@@ -231,6 +232,7 @@ def compare(
     rows = record["rows"]
     for r in rows:
         r.update(wall_ms=r["wall_s"] * 1e3, call_ms=r["call_s"] * 1e3,
+                 wall_grid_ms=r["wall_grid_s"] * 1e3,
                  rhs=r["n_rhs_calls"] if r["n_rhs_calls"] is not None else r["n_rhs"],
                  err_final_um=r["err_final_m"] * 1e6, rms_x_um=r["rms_x_m"] * 1e6,
                  rms_v_mm_s=r["rms_v_m_s"] * 1e3,
@@ -238,8 +240,9 @@ def compare(
     load = (record["load_before"] or ["?"])[0], (record["load_after"] or ["?"])[0]
     emit(rows, _COMPARE_COLUMNS, fmt,
          f"hydrodrive bench compare: the paper's Table 3 cases on the same compiled RHS, "
-         f"{record['grid_dt'] * 1e3:g}-ms grid, best of {repeats} alternating rounds "
-         f"(wall = integration, call = the whole call; 1-min load {load[0]} → {load[1]})")
+         f"best of {repeats} alternating rounds (wall = integration, storing every step or "
+         f"on the {record['grid_dt'] * 1e3:g}-ms grid; call = the whole call, every step; "
+         f"errors on the grid; 1-min load {load[0]} → {load[1]})")
     for note in record["notes"]:
         typer.echo(f"note: {note}", err=fmt != "table")
 

@@ -71,6 +71,8 @@ def main(argv: list[str] | None = None) -> int:
           f"grid; load average {load[0]} before, {load[1]} after; {m['cpu_model']}, "
           f"{m['cpu_count']} CPUs\n")
     print(compare.markdown(record["rows"]))
+    print()
+    print(compare.references_markdown(record["references"]))
     for note in record["notes"]:
         print(f"\nnote: {note}")
     print(f"wrote {out}", file=sys.stderr)

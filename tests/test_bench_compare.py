@@ -130,6 +130,34 @@ def test_every_setting_is_timed_in_the_same_rounds(record):
     assert any("timing" in s for s in seen)
     assert len(rec["load_before"]) == 3 and len(rec["load_after"]) == 3
     json.dumps(rec)  # the record is JSON as it is
+    (ref,) = rec["references"]
+    assert ref["python_rhs_call"]["scipy_ns"] > 0 and ref["python_rhs_call"]["cvode_ns"] > 0
+    assert ref["ref_uncertainty"]["err_final_m"] < 1e-9  # m: the reference is far tighter
+    md = compare.markdown(rec["rows"]).splitlines()
+    assert len(md) == 2 + len(rec["rows"])
+    assert all(line.count("|") - line.count("\\|") == md[1].count("|") for line in md)
+    assert len(compare.references_markdown(rec["references"]).splitlines()) == 3
+
+
+def test_side_by_side_script_writes_its_record(tmp_path, capsys, monkeypatch):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).parent.parent / "benchmarks" / "side_by_side.py"
+    spec = importlib.util.spec_from_file_location("side_by_side", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    monkeypatch.setattr(compare, "_case_list", lambda cases: [short_square()])
+    monkeypatch.setattr(cvode, "available", lambda: False)
+    out = tmp_path / "r.json"
+    assert mod.main(["--repeats", "1", "--model", "fundamental", "--output", str(out)]) == 0
+    rec = json.loads(out.read_text())
+    assert rec["git"]["commit"] and rec["machine"]["cpu_count"] >= 1
+    assert {r["contender"] for r in rec["rows"]} == {"hydrodrive", "scipy-LSODA",
+                                                     "scipy-DOP853"}
+    printed = capsys.readouterr().out
+    assert "| square | fundamental | hydrodrive | common |" in printed
+    assert "note: cvode-BDF, cvode-Adams skipped" in printed
 
 
 def test_accuracy_is_that_of_the_runs(record):

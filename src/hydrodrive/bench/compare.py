@@ -257,6 +257,48 @@ OUTPUTS = ("steps", "grid")
 """Timed output modes: every accepted step (``output_dt=None``) and the common grid."""
 
 
+def python_rhs_cost(case, model: str, *, calls: int = 2000, repeats: int = 5) -> dict:
+    """Cost of one call of the compiled RHS from Python [ns], best of ``repeats`` loops.
+
+    ``scipy_ns``: the wrapper of ``simulate``'s scipy path (allocates the derivative, returns
+    it); ``cvode_ns``: the wrapper of :func:`hydrodrive.bench.cvode.simulate_cvode` (writes
+    into a given array, read-only state as CVODE passes it). Both at the initial state,
+    t = 0.1 s. Multiplied by a contender's RHS count it bounds how much of its wall time is
+    the Python boundary (scikit-sundae's own conversion of CVODE's vectors is not in it).
+    """
+    import numpy as np
+
+    from hydrodrive.models.system import build
+
+    system = build(case.drive, case.command, model=model)
+    rhs, args = system.rhs, system.args
+    y0 = system.initial_state()
+    ro = y0.copy()
+    ro.setflags(write=False)
+    yp = np.empty(y0.size)
+    tref = [0.1]
+
+    def scipy_f(t, y):
+        dy = np.empty(y0.size)
+        rhs(t, 0.1, y, args, dy)
+        return dy
+
+    def cvode_f(t, y, out):
+        rhs(t, tref[0], y, args, out)
+
+    out = {}
+    for key, f, a in (("scipy_ns", scipy_f, (0.1, y0)), ("cvode_ns", cvode_f, (0.1, ro, yp))):
+        f(*a)  # compile / load the specialisation
+        best = math.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                f(*a)
+            best = min(best, (time.perf_counter() - t0) / calls)
+        out[key] = best * 1e9
+    return out
+
+
 def time_rounds(entries: list[dict], runner: Callable[[dict, str], object], repeats: int,
                 outputs: Iterable[str] = OUTPUTS) -> None:
     """Time every entry in every output mode ``repeats`` times, round by round.
@@ -336,7 +378,8 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
         ``entries`` (one per case, model and setting: accuracy, counts and the ``wall`` and
         ``call`` times [s] of every round), ``references`` (per case and model: ``x_ref_m``,
         ``ref_uncertainty`` — :func:`accuracy` of the 1e-10 run against the 1e-11 one —
-        and ``match_targets``, :func:`targets`),
+        ``match_targets``, :func:`targets`, and ``python_rhs_call``,
+        :func:`python_rhs_cost`),
         ``notes``, ``load_before`` and ``load_after`` (1-, 5-, 15-minute load averages),
         ``contenders``, ``repeats``, ``rtol``, ``grid_dt``.
     """
@@ -358,7 +401,8 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
             ref, _ = _quiet(run_one, case, model, "rk45", REF_RTOL, grid_dt=grid_dt)
             chk, _ = _quiet(run_one, case, model, "rk45", REF_CHECK_RTOL, grid_dt=grid_dt)
             refs.append({"case": case.name, "model": model, "x_ref_m": float(ref.x[-1]),
-                         "ref_uncertainty": accuracy(chk, ref)})
+                         "ref_uncertainty": accuracy(chk, ref),
+                         "python_rhs_call": python_rhs_cost(case, model)})
             group = [_entry(case, model, c, RTOL, "common", ref, grid_dt) for c in run]
             target = group[0]
             refs[-1]["match_targets"] = targets(target)
@@ -483,6 +527,20 @@ def markdown(rows: list[dict]) -> str:
             f"| {r['err_final_m'] * 1e6:.2g} | {r['rms_x_m'] * 1e6:.2g} "
             f"| {r['rms_v_m_s'] * 1e3:.2g} "
             f"| {r['rms_p1_pa'] * 1e-3:.2g} | {r['rms_p2_pa'] * 1e-3:.2g} |")
+    return "\n".join(lines)
+
+
+def references_markdown(refs: list[dict]) -> str:
+    """The references of :func:`measure` as a Markdown table: the reference's own error
+    (1e-10 against 1e-11) and the cost of one RHS call from Python."""
+    lines = ["| case | model | x_ref mm | ref. |x| error µm | ref. RMS v error mm/s "
+             "| RHS call from Python, scipy wrapper ns | CVODE wrapper ns |",
+             "|---|---|--:|--:|--:|--:|--:|"]
+    for r in refs:
+        u, c = r["ref_uncertainty"], r.get("python_rhs_call") or {}
+        lines.append(f"| {r['case']} | {r['model']} | {r['x_ref_m'] * 1e3:.6f} "
+                     f"| {u['err_final_m'] * 1e6:.2g} | {u['rms_v_m_s'] * 1e3:.2g} "
+                     f"| {_x(c.get('scipy_ns'))} | {_x(c.get('cvode_ns'))} |")
     return "\n".join(lines)
 
 

@@ -479,6 +479,20 @@ def rows_from_entries(entries: list[dict]) -> list[dict]:
         Keys :data:`ROW_KEYS`; times [s], errors in SI; the ``*_grid`` times and ratios are
         None if the entries have no grid timings. ``matches_hydrodrive``: every
         :data:`MATCH_KEYS` error ≤ hydrodrive's :func:`targets` (None for hydrodrive).
+
+    Examples
+    --------
+    Two rounds, hydrodrive 1 and 2 ms, the contender 30 and 10 ms:
+
+    >>> e = dict(case="square", model="fundamental", setting="common", rtol=1e-6, t_end=2.0,
+    ...          err_final_m=1e-8, rms_x_m=1e-8, rms_v_m_s=1e-6, rms_p1_pa=10.0, rms_p2_pa=10.0)
+    >>> hd = dict(e, contender="hydrodrive", wall=[1e-3, 2e-3], call=[2e-3, 3e-3])
+    >>> cv = dict(e, contender="cvode-BDF", wall=[3e-2, 1e-2], call=[4e-2, 2e-2])
+    >>> row = rows_from_entries([hd, cv])[1]
+    >>> round(row["ratio_wall"], 9), round(row["ratio_wall_median"], 9)  # 10/1; 30/1, 10/2
+    (10.0, 17.5)
+    >>> row["matches_hydrodrive"]
+    True
     """
     base = {(e["case"], e["model"]): e for e in entries
             if e["contender"] == BASELINE and e["setting"] == "common"}

@@ -265,11 +265,30 @@ def test_cvode_stops_at_the_jumps_and_fills_a_coarse_grid():
         assert coarse.x[int(t / 0.5)] == steps.x[i]
 
 
-def test_cvode_bad_method():
+def test_cvode_bad_input():
     pytest.importorskip("sksundae")
     case = short_square()
-    with pytest.raises(ParameterError, match="method"):
-        cvode.simulate_cvode(case.drive, case.command, case.t_end, method="RK4")
+    for kw, field in (({"method": "RK4"}, "method"), ({"rtol": 0.5}, "rtol"),
+                      ({"atol": -1.0}, "atol"), ({"output_dt": 0.0}, "output_dt")):
+        with pytest.raises(ParameterError, match=field):
+            cvode.simulate_cvode(case.drive, case.command, case.t_end, **kw)
+    with pytest.raises(ParameterError, match="t_end"):
+        cvode.simulate_cvode(case.drive, case.command, -1.0)
+
+
+def test_a_run_that_leaves_the_model_says_so():
+    # a 10-V step drives the piston into the rod-end stop at t = 0.69 s
+    import hydrodrive as hd
+    from hydrodrive.errors import ModelValidityWarning
+
+    case = dataclasses.replace(paper.square(), command=hd.commands.step(10.0), t_end=1.0)
+    rec = compare.run(cases=[case], models=["fundamental"], names=["hydrodrive"], repeats=1)
+    (row,) = rec["rows"]
+    assert len(row["warnings"]) == 1 and row["warnings"][0].startswith("end stop hit")
+    assert any("left the model's validity: end stop hit" in n for n in rec["notes"])
+    if cvode.available():
+        with pytest.warns(ModelValidityWarning, match="end stop hit"):
+            cvode.simulate_cvode(case.drive, case.command, case.t_end, model="fundamental")
 
 
 # --- the CLI ---------------------------------------------------------------------------------

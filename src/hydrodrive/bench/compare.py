@@ -380,7 +380,8 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
         ``ref_uncertainty`` — :func:`accuracy` of the 1e-10 run against the 1e-11 one —
         ``match_targets``, :func:`targets`, and ``python_rhs_call``,
         :func:`python_rhs_cost`),
-        ``notes``, ``load_before`` and ``load_after`` (1-, 5-, 15-minute load averages),
+        ``notes`` (skipped contenders, unmatched tolerances, every ModelValidityWarning of a
+        run), ``load_before`` and ``load_after`` (1-, 5-, 15-minute load averages),
         ``contenders``, ``repeats``, ``rtol``, ``grid_dt``.
     """
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
@@ -424,6 +425,10 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
                                  f"errors tried: {m['tried']})")
                 group.append(m)
             say(f"{case.name}, {model}: timing {len(group)} settings x {repeats} rounds")
+            for e in group:
+                for w in e["warnings"]:
+                    notes.append(f"{case.name}, {model}, {e['contender']} at rtol "
+                                 f"{e['rtol']:g} left the model's validity: {w}")
             time_rounds(group, lambda e, o, _c=case, _m=model: _quiet(
                 run_one, _c, _m, e["contender"], e["rtol"],
                 grid_dt=grid_dt if o == "grid" else None)[0], repeats)

@@ -91,16 +91,20 @@ def simulate_cvode(drive, command, t_end: float, *, model: str = "generalised",
         ``stats.n_steps`` the internal steps when ``output_dt`` is None (else 0: CVODE
         reports only its output times), ``stats.wall_time`` the integration only [s].
     """
-    import sksundae
-
     from hydrodrive import commands, validity
+    from hydrodrive.limits import ATOL_MAX, ATOL_MIN, RTOL_MAX, RTOL_MIN
     from hydrodrive.models.system import build
     from hydrodrive.result import Result, SolverStats
-    from hydrodrive.simulation import _segments
+    from hydrodrive.simulation import _bounded, _positive, _segments
 
     if method not in METHODS:
         raise ParameterError("method", method, "must be one of " + ", ".join(METHODS))
-    atol_frac = rtol if atol is None else atol
+    t_end = _positive("t_end", t_end, "s")
+    rtol = _bounded("rtol", rtol, RTOL_MIN, RTOL_MAX)
+    atol_frac = rtol if atol is None else _bounded("atol", atol, ATOL_MIN, ATOL_MAX)
+    if output_dt is not None:
+        output_dt = _positive("output_dt", output_dt, "s")
+    import sksundae  # optional (hydrodrive[bench]): imported once the arguments are known good
     system = build(drive, command, model=model, x_factor=x_factor)
     y0 = system.initial_state()
     atol_s = np.where(system.weights > 0, atol_frac * system.scales, 1.0)

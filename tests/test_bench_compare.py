@@ -216,6 +216,8 @@ def test_bad_input():
         compare.contenders(["hydrodrive", "matlab"])
     with pytest.raises(ParameterError, match="model"):
         compare.measure(models=["third"])
+    with pytest.raises(ParameterError, match="grid_dt"):
+        compare.measure(grid_dt=0.0)
 
 
 def test_cvode_is_skipped_with_a_note_when_missing(monkeypatch):

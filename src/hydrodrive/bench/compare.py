@@ -134,11 +134,12 @@ def run_one(case, model: str, contender: str, rtol: float, *, grid_dt: float = G
     case : Case
     model : {"generalised", "fundamental"}
     contender : str
-        One of :data:`CONTENDERS`.
+        One of :data:`CONTENDERS`, or ``"rk45"`` (the plain compiled DOPRI5 of the
+        references).
     rtol : float
         Relative tolerance [-]; atol = rtol (fraction of each state's scale).
-    grid_dt : float
-        Output interval [s].
+    grid_dt : float or None
+        Output interval [s]; None = every accepted step.
     calls : list or None
         CVODE only: a ``[n]`` counter of right-hand-side calls (see ``simulate_cvode``).
 
@@ -390,6 +391,8 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
     for m in models:
         if m not in MODELS:
             raise ParameterError("model", m, "must be one of " + ", ".join(MODELS))
+    if not (isinstance(grid_dt, int | float) and math.isfinite(grid_dt) and grid_dt > 0):
+        raise ParameterError("grid_dt", grid_dt, "must be a finite number > 0", "s")
     run, notes = contenders(names)
     case_objs = _case_list(cases)
     say = progress or (lambda _label: None)

@@ -198,7 +198,8 @@ def compare(
     model: Annotated[list[str] | None, typer.Option(
         "--model", help="generalised or fundamental (repeatable); default both."
     )] = None,
-    fmt: str = typer.Option("table", "--format", help="table, csv or json (the whole record)."),
+    fmt: str = typer.Option("table", "--format",
+                            help="table, csv or json (rows, references, notes, machine)."),
 ) -> None:
     """Side by side: hydrodrive vs scipy LSODA/DOP853 and CVODE on the same compiled RHS."""
     from hydrodrive.cli.xfactor import _check_format, emit

@@ -70,6 +70,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"Side by side, best of {a.repeats} alternating rounds, {record['grid_dt'] * 1e3:g}-ms "
           f"grid; load average {load[0]} before, {load[1]} after; {m['cpu_model']}, "
           f"{m['cpu_count']} CPUs\n")
+    print(compare.summary_markdown(record["rows"]))
+    print()
     print(compare.markdown(record["rows"]))
     print()
     print(compare.references_markdown(record["references"]))

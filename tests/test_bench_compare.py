@@ -86,6 +86,19 @@ def test_matching_needs_every_error_and_a_floored_final_target():
     assert rows[1]["matches_hydrodrive"] is False
 
 
+def test_summary_puts_common_and_matched_ratios_side_by_side():
+    base = _fake("hydrodrive", [1e-3], [2e-3], err=1e-8)
+    lsoda = _fake("scipy-LSODA", [2e-2], [3e-2], err=1e-6)  # misses at 1e-6
+    lsoda_m = dict(_fake("scipy-LSODA", [3e-2], [4e-2], err=1e-9, setting="matched"),
+                   rtol=1e-8)
+    dop = dict(_fake("scipy-DOP853", [4e-2], [5e-2], err=1e-9), matched_too=True)
+    lines = compare.summary_markdown(compare.rows_from_entries(
+        [base, lsoda, lsoda_m, dop])).splitlines()
+    assert lines[0] == ("| case, model | hydrodrive wall (call) ms | scipy-LSODA × "
+                        "| scipy-DOP853 × |")
+    assert lines[2] == "| c, generalised | 1 (2) | 20 / 30 @1e-08 | 40 / 40 @1e-06 |"
+
+
 def test_rounds_must_align_with_the_baseline():
     base = _fake("hydrodrive", [1.0, 2.0], [1.0, 2.0], err=1e-7)
     with pytest.raises(ValueError, match="same rounds"):

@@ -552,10 +552,41 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def summary_markdown(rows: list[dict]) -> str:
+    """One line per case and model: hydrodrive's wall and call, and each contender's wall
+    ratio at rtol 1e-6 / at its matched tolerance (``@rtol``; the same figure twice when it
+    already matches at 1e-6, ``not matched`` when no tolerance did)."""
+    groups: dict[tuple[str, str], dict] = {}
+    for r in rows:
+        g = groups.setdefault((r["case"], r["model"]), {})
+        g.setdefault(r["contender"], {})[r["setting"]] = r
+    names = [c for c in CONTENDERS if any(c in g for g in groups.values())]
+    lines = ["| case, model | hydrodrive wall (call) ms | "
+             + " | ".join(f"{c} ×" for c in names[1:]) + " |",
+             "|---|--:|" + "--:|" * (len(names) - 1)]
+    for (case, model), g in groups.items():
+        hd = g[BASELINE]["common"]
+        cells = [f"{hd['wall_s'] * 1e3:.3g} ({hd['call_s'] * 1e3:.3g})"]
+        for c in names[1:]:
+            by = g.get(c, {})
+            if "common + matched" in by:
+                r = by["common + matched"]
+                cells.append(f"{r['ratio_wall']:.3g} / {r['ratio_wall']:.3g} @{r['rtol']:g}")
+            elif "common" in by:
+                m = by.get("matched")
+                tail = "not matched" if m is None or not m["matches_hydrodrive"] else (
+                    f"{m['ratio_wall']:.3g} @{m['rtol']:g}")
+                cells.append(f"{by['common']['ratio_wall']:.3g} / {tail}")
+            else:
+                cells.append("")
+        lines.append(f"| {case}, {model} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def references_markdown(refs: list[dict]) -> str:
     """The references of :func:`measure` as a Markdown table: the reference's own error
     (1e-10 against 1e-11) and the cost of one RHS call from Python."""
-    lines = ["| case | model | x_ref mm | ref. |x| error µm | ref. RMS v error mm/s "
+    lines = ["| case | model | x_ref mm | reference's x_end error µm | its RMS v error mm/s "
              "| RHS call from Python, scipy wrapper ns | CVODE wrapper ns |",
              "|---|---|--:|--:|--:|--:|--:|"]
     for r in refs:

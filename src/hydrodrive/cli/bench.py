@@ -298,3 +298,47 @@ def dense(
         ("ns_per_sample_call", "ns / sample (call)", ".1f"),
     ]
     emit(rows, cols, fmt, "hydrodrive bench dense (integration time, best of runs)")
+
+
+@bench_app.command("methods")
+def methods(
+    case: Annotated[list[str] | None, typer.Option(
+        "--case", help="square, sawtooth, underlap-sine or hopsan-rig (repeatable); "
+        "default all.", show_default=False)] = None,
+    method: Annotated[list[str] | None, typer.Option(
+        "--method", help="dopri5, tsit5, bs5, vern6, vern7, dop853, dopri5-production or "
+        "rosenbrock (repeatable); default all.", show_default=False)] = None,
+    repeats: int = typer.Option(5, "--repeats", help="Timed rounds; the best is kept."),
+    fmt: str = typer.Option("table", "--format", help="table, csv or json."),
+) -> None:
+    """Explicit pairs at equal accuracy: wall time and RHS calls to match DOPRI5 at 1e-6."""
+    from hydrodrive.bench.methods import CASES, METHODS, _check
+    from hydrodrive.bench.methods import run as run_methods
+    from hydrodrive.cli.xfactor import _check_format, emit
+
+    _check_format(fmt)
+    _check(case or CASES, method or METHODS, repeats)
+    out = run_methods(cases=case or None, methods=method or None, repeats=repeats,
+                      progress=lambda what: typer.echo(f"running: {what}", err=True))
+    if fmt == "json":
+        import json
+
+        typer.echo(json.dumps(out, indent=1))
+        return
+    cols = [
+        ("case", "case", ""), ("method", "method", ""), ("wall_ms", "ms @E*", ".3f"),
+        ("speedup", "× dopri5", ".2f"), ("rhs", "RHS @E*", ".0f"),
+        ("rhs_ratio", "RHS/dopri5", ".2f"), ("rtol_needed", "rtol @E*", ".1e"),
+        ("hl_median", "h|λ| med", ".2f"), ("hl_p95", "h|λ| p95", ".2f"),
+        ("evals_per_step", "RHS/step", ".0f"), ("imag_interval", "imag", ".2f"),
+        ("ray_boundary", "λ ray", ".2f"), ("reach_per_eval", "ray/RHS", ".3f"),
+        ("goal_met", "≥ 1.5×", ""),
+    ]
+    load = out["load_average"]
+    emit(out["rows"], cols, fmt, "hydrodrive bench methods (E*: accuracy of the production "
+         f"DOPRI5 at rtol 1e-6; generic loop; best of {repeats}; 1-min load average "
+         f"{load[0]:.2f} → {load[1]:.2f})")
+    if fmt == "table":
+        for c in out["reference_check"]:
+            typer.echo(f"{c['case']}: E* = {c['target_error']:.3g}; reference checked by "
+                       f"DOP853 at rtol 1e-12: {c['dop853_1e-12_error']:.2g}")

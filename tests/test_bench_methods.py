@@ -11,7 +11,7 @@ import scipy.linalg
 from numba import njit
 
 from hydrodrive.bench import methods as M
-from hydrodrive.bench import stepper
+from hydrodrive.bench import stepper, unrolled
 from hydrodrive.bench.tableaus import ERR_SINGLE, TABLEAUS, Tableau
 from hydrodrive.cli import main
 from hydrodrive.errors import ParameterError
@@ -94,6 +94,34 @@ def test_generic_loop_solves_a_forcing_with_a_jump(name):
     assert cnt[stepper.N_STORE] == ts.size and cnt[stepper.N_STEPS] == ts.size - 1
 
 
+@pytest.mark.parametrize("name", list(TABLEAUS))
+def test_written_out_loop_takes_the_generic_steps(name):
+    """The loop of bench.unrolled, coefficients inlined, is the generic loop step for step."""
+    seg = np.array([[0.0, 0.5, 0.25], [0.5, 1.0, 0.75]])
+    kw = dict(rtol=1e-6, atol=np.array([1e-8]), weights=np.ones(1))
+    args, y0 = (np.array([2.0]),), np.array([1.0])
+    g = stepper.run(_decay, args, y0, seg, TABLEAUS[name](), **kw)
+    u = unrolled.run(_decay, args, y0, seg, TABLEAUS[name](), **kw)
+    assert u[0] == g[0] == stepper.DONE and list(u[4]) == list(g[4])
+    # the same steps up to rounding: the loops sum in another order, and the error estimate
+    # of vern6 (stage weights up to 207, error weights ±103) amplifies rounding ~1e3 times,
+    # so its h agrees to ~3e-3 here (~1e-8 for the others)
+    np.testing.assert_allclose(u[1], g[1], rtol=1e-2, atol=0)
+    for ts, ys in ((g[1], g[3]), (u[1], u[3])):
+        t2 = np.maximum(ts - 0.5, 0.0)
+        exact = np.where(ts <= 0.5, np.exp(-2 * ts),
+                         np.exp(-1.0) * np.exp(-2 * t2) + 0.5 * (1 - np.exp(-2 * t2)))
+        np.testing.assert_allclose(ys[:, 0], exact, rtol=0, atol=1e-6)
+
+
+def test_generated_source_inlines_the_coefficients():
+    text = unrolled.source(TABLEAUS["tsit5"]())
+    assert "0.161 * k0[i]" in text and "RHS(tn, tref, yt, args, k6)" in text
+    assert "k0[i] = k6[i]" in text                          # FSAL: no extra evaluation
+    text = unrolled.source(TABLEAUS["vern7"]())
+    assert "RHS(tn, tref, y1, args, k0)" in text           # not FSAL: f(y1) after acceptance
+
+
 def test_generic_dopri5_takes_the_production_steps():
     """The generic loop with the DOPRI5 tableau is the production loop, step for step."""
     system, y0, seg, _, _ = M._case("square")
@@ -119,13 +147,13 @@ def test_at_accuracy_interpolates_at_the_last_crossing():
 
 @pytest.fixture(scope="module")
 def small():
-    return M.run(cases=["square"], methods=["bs5", "dopri5-production"], repeats=1,
+    return M.run(cases=["square"], methods=["bs5", "bs5-unrolled"], repeats=1,
                  rtols=(1e-5, 1e-6, 1e-7), rtols_rosenbrock=())
 
 
 def test_small_bench_is_self_consistent(small):
     rows = {r["method"]: r for r in small["rows"]}
-    assert set(rows) == {"dopri5", "bs5", "dopri5-production"}
+    assert set(rows) == {"dopri5", "bs5", "bs5-unrolled", "dopri5-production"}
     prod = next(p for p in small["sweeps"]["square"]
                 if p["method"] == "dopri5-production" and p["rtol"] == 1e-6)
     base = rows["dopri5"]
@@ -134,7 +162,15 @@ def test_small_bench_is_self_consistent(small):
     assert all(r["target_error"] == prod["error"] for r in rows.values())
     assert base["rtol_needed"] == pytest.approx(1e-6, rel=1e-6)
     assert base["rhs"] == pytest.approx(prod["rhs"], rel=1e-6)
-    assert base["speedup"] == 1.0 and base["rhs_ratio"] == 1.0
+    assert base["speedup"] == 1.0 and base["rhs_ratio"] == pytest.approx(1.0, rel=1e-9)
+    assert rows["dopri5-production"]["speedup"] == 1.0
+    # like-for-like baselines: generic against generic, written-out against production
+    assert rows["bs5"]["baseline"] == "dopri5"
+    assert rows["bs5-unrolled"]["baseline"] == "dopri5-production"
+    assert rows["bs5-unrolled"]["speedup"] == rows["bs5-unrolled"]["speedup_vs_production"]
+    assert rows["bs5"]["speedup"] == pytest.approx(base["wall_ms"] / rows["bs5"]["wall_ms"])
+    # the same pair in both loops takes the same steps, so meets E* with the same RHS count
+    assert rows["bs5-unrolled"]["rhs"] == pytest.approx(rows["bs5"]["rhs"], rel=1e-9)
     for r in rows.values():
         assert r["wall_ms"] > 0 and r["rhs"] > 0 and 0 < r["hl_median"] <= r["hl_p95"]
         assert 0 <= r["zeta"] < 1 and 100 < r["lam_abs"] < 1e5  # the lightly damped mode

@@ -6,6 +6,9 @@ work-precision sweep over rtol (atol = rtol·scales, as ``simulate()`` does):
 
 * the pairs of :mod:`hydrodrive.bench.tableaus` in the one generic loop of
   :mod:`hydrodrive.bench.stepper` (``dopri5`` there is the fair baseline);
+* ``<pair>-unrolled``: the same loop written out per pair with its coefficients inlined
+  (:mod:`hydrodrive.bench.unrolled`), as the production DOPRI5 is written, compared with
+  the production DOPRI5 ("today's DOPRI5");
 * ``dopri5-production``: the production loop (:mod:`hydrodrive.integrate.loop`, plain
   DOPRI5), to show that the generic loop is representative;
 * ``rosenbrock``: the production loop's Rosenbrock 2(3) pair, at loose tolerances too.
@@ -52,7 +55,8 @@ RTOLS = tuple(10.0 ** (-k / 2) for k in range(6, 21))
 RTOLS_ROSENBROCK = tuple(10.0 ** (-k / 2) for k in range(4, 17))
 CASES = ("square", "sawtooth", "underlap-sine", "hopsan-rig")
 EXPLICIT = ("dopri5", "tsit5", "bs5", "vern6", "vern7", "dop853")
-METHODS = EXPLICIT + ("dopri5-production", "rosenbrock")
+UNROLLED = tuple(f"{m}-unrolled" for m in EXPLICIT)
+METHODS = EXPLICIT + UNROLLED + ("dopri5-production", "rosenbrock")
 #: the rig's initial chamber pressures [Pa] (examples/start_35bar.toml)
 RIG_P0 = 35e5
 
@@ -107,12 +111,14 @@ def _runner(method: str):
         return lambda s, y0, seg, rtol: _production(s, y0, seg, rtol, "rk45")
     if method == "rosenbrock":
         return lambda s, y0, seg, rtol: _production(s, y0, seg, rtol, "rosenbrock")
-    from hydrodrive.bench import stepper
+    from hydrodrive.bench import stepper, unrolled
     from hydrodrive.bench.tableaus import TABLEAUS
 
-    tb = TABLEAUS[method]()
-    return lambda s, y0, seg, rtol: stepper.run(s.rhs, s.args, y0, seg, tb, rtol=rtol,
-                                                atol=rtol * s.scales, weights=s.weights)
+    name, _, kind = method.partition("-")
+    tb = TABLEAUS[name]()
+    loop = unrolled.run if kind == "unrolled" else stepper.run
+    return lambda s, y0, seg, rtol: loop(s.rhs, s.args, y0, seg, tb, rtol=rtol,
+                                         atol=rtol * s.scales, weights=s.weights)
 
 
 def _outputs(system, ts, trefs, ys) -> dict:
@@ -271,8 +277,9 @@ def _runner_cached(method: str):
 
 def summarise(sw: dict) -> list[dict]:
     """One row per method of a sweep: wall time and RHS evaluations at the accuracy of the
-    production DOPRI5 at rtol 1e-6, their ratios to the generic-loop DOPRI5, the stability
-    figures."""
+    production DOPRI5 at rtol 1e-6, the speed-up over the like-for-like DOPRI5 (generic
+    loop: the generic dopri5; written-out and production loops: the production DOPRI5), the
+    stability figures."""
     from hydrodrive.bench.tableaus import TABLEAUS
 
     pts = sw["points"]
@@ -297,7 +304,7 @@ def summarise(sw: dict) -> list[dict]:
         _, ts, trefs, ys, _, _ = _runner_cached(m)(sw["system"], sw["y0"], sw["seg"],
                                                    near["rtol"])
         row.update(hlambda(sw["system"], ts, trefs, ys))
-        name = "dopri5" if m == "dopri5-production" else m
+        name = m.partition("-")[0]
         if name in TABLEAUS:
             tb = TABLEAUS[name]()
             angle = math.pi - math.acos(min(1.0, max(0.0, row["zeta"])))
@@ -309,15 +316,17 @@ def summarise(sw: dict) -> list[dict]:
             row.update(evals_per_step=math.nan, imag_interval=math.inf,
                        ray_boundary=math.inf, reach_per_eval=math.nan)
         rows.append(row)
-    base = next((r for r in rows if r["method"] == "dopri5"), None)
+    by = {r["method"]: r for r in rows}
+    generic, prod = by.get("dopri5"), by["dopri5-production"]
     for r in rows:
-        if base is not None:
-            r["speedup"] = base["wall_ms"] / r["wall_ms"]
-            r["rhs_ratio"] = r["rhs"] / base["rhs"]
-            r["goal_met"] = bool(r["speedup"] >= GOAL)
-        else:
-            r["speedup"] = r["rhs_ratio"] = math.nan
-            r["goal_met"] = False
+        # the like-for-like baseline: the generic loop's dopri5 for the generic loop, the
+        # production DOPRI5 ("today's") for the written-out loops and the production loop
+        base = generic if r["method"] in EXPLICIT else prod
+        r["baseline"] = base["method"] if base is not None else None
+        r["speedup"] = base["wall_ms"] / r["wall_ms"] if base is not None else math.nan
+        r["speedup_vs_production"] = prod["wall_ms"] / r["wall_ms"]
+        r["rhs_ratio"] = r["rhs"] / prod["rhs"]
+        r["goal_met"] = bool(r["speedup"] >= GOAL)
     return rows
 
 

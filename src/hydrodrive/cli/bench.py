@@ -306,8 +306,9 @@ def methods(
         "--case", help="square, sawtooth, underlap-sine or hopsan-rig (repeatable); "
         "default all.", show_default=False)] = None,
     method: Annotated[list[str] | None, typer.Option(
-        "--method", help="dopri5, tsit5, bs5, vern6, vern7, dop853, dopri5-production or "
-        "rosenbrock (repeatable); default all.", show_default=False)] = None,
+        "--method", help="dopri5, tsit5, bs5, vern6, vern7, dop853 (generic loop), the same "
+        "with -unrolled (written-out loop), dopri5-production or rosenbrock (repeatable); "
+        "default all.", show_default=False)] = None,
     repeats: int = typer.Option(5, "--repeats", help="Timed rounds; the best is kept."),
     fmt: str = typer.Option("table", "--format", help="table, csv or json."),
 ) -> None:
@@ -327,8 +328,9 @@ def methods(
         return
     cols = [
         ("case", "case", ""), ("method", "method", ""), ("wall_ms", "ms @E*", ".3f"),
-        ("speedup", "× dopri5", ".2f"), ("rhs", "RHS @E*", ".0f"),
-        ("rhs_ratio", "RHS/dopri5", ".2f"), ("rtol_needed", "rtol @E*", ".1e"),
+        ("speedup", "× baseline", ".2f"), ("speedup_vs_production", "× production", ".2f"),
+        ("rhs", "RHS @E*", ".0f"), ("rhs_ratio", "RHS/production", ".2f"),
+        ("rtol_needed", "rtol @E*", ".1e"),
         ("hl_median", "h|λ| med", ".2f"), ("hl_p95", "h|λ| p95", ".2f"),
         ("evals_per_step", "RHS/step", ".0f"), ("imag_interval", "imag", ".2f"),
         ("ray_boundary", "λ ray", ".2f"), ("reach_per_eval", "ray/RHS", ".3f"),
@@ -336,8 +338,8 @@ def methods(
     ]
     load = out["load_average"]
     emit(out["rows"], cols, fmt, "hydrodrive bench methods (E*: accuracy of the production "
-         f"DOPRI5 at rtol 1e-6; generic loop; best of {repeats}; 1-min load average "
-         f"{load[0]:.2f} → {load[1]:.2f})")
+         "DOPRI5 at rtol 1e-6; baseline: dopri5 in the same loop, generic or production; "
+         f"best of {repeats}; 1-min load average {load[0]:.2f} → {load[1]:.2f})")
     if fmt == "table":
         for c in out["reference_check"]:
             typer.echo(f"{c['case']}: E* = {c['target_error']:.3g}; reference checked by "

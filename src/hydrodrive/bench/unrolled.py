@@ -172,7 +172,13 @@ def _module(tb: Tableau):
     text = source(tb)
     name = f"hd_unrolled_{tb.name}_{hashlib.sha1(text.encode()).hexdigest()[:12]}"
     folder = _folder()
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:  # no writable home (a CI sandbox): the temporary folder instead
+        import tempfile
+
+        folder = Path(tempfile.gettempdir()) / "hydrodrive-unrolled"
+        folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{name}.py"
     if not path.is_file() or path.read_text(encoding="utf-8") != text:
         tmp = path.with_suffix(f".{os.getpid()}.tmp")

@@ -154,8 +154,10 @@ def hlambda(system, ts, trefs, ys, samples: int = 120) -> dict:
     median damping ratio −Re λ/|λ| [-] and |λ| [1/s] of that eigenvalue."""
     rhs, args, w = system.rhs, system.args, system.weights
     h = np.diff(ts)
-    same = trefs[1:] == trefs[:-1]  # the step's end is not a segment end (not cut short)
-    idx = np.nonzero(same[1:])[0] + 1
+    # step k (ts[k] -> ts[k+1]) inside one segment, neither its first (from the starting-step
+    # estimate; its start was stored by the segment before) nor its last (cut short at t_b)
+    same = trefs[1:] == trefs[:-1]
+    idx = np.nonzero(same[:-1] & same[1:])[0]
     if idx.size == 0:
         return {"hl_median": math.nan, "hl_p95": math.nan, "zeta": math.nan,
                 "lam_abs": math.nan}

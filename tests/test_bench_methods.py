@@ -131,6 +131,9 @@ def test_generic_dopri5_takes_the_production_steps():
     np.testing.assert_allclose(ts, pts, rtol=0, atol=1e-9)  # rounding of a different sum order
     tol = 1e-7 * np.abs(pys) + 1e-9 * np.abs(pys).max(axis=0)
     assert np.all(np.abs(ys - pys) <= tol)
+    _, uts, _, uys, ucnt, _ = M._runner("dopri5-unrolled")(system, y0, seg, 1e-6)
+    assert list(ucnt[:3]) == list(pcnt[:3])              # and so does the written-out loop
+    assert np.all(np.abs(uys - pys) <= tol)
 
 
 def test_at_accuracy_interpolates_at_the_last_crossing():

@@ -7,6 +7,7 @@ everything loaded already); the wall times themselves are measured by
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import subprocess
@@ -51,6 +52,52 @@ def imported_by(args: list[str]) -> list[str]:
                           text=True, check=False, timeout=600)
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stderr.strip().splitlines()[-1].replace("'", '"'))
+
+
+def fresh_modules(code: str, modules: tuple[str, ...]) -> list[str]:
+    """Which of `modules` a fresh interpreter has loaded after running `code`."""
+    script = f"{code}\nimport sys\nprint([m for m in {modules!r} if m in sys.modules])\n"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(SRC), *filter(None, [os.environ.get("PYTHONPATH")])]))
+    proc = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                          text=True, check=False, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1].replace("'", '"'))
+
+
+#: every heavy dependency: none is imported by ``import hydrodrive`` (its names are lazy)
+ALL_HEAVY = ("numpy", "numba", "scipy", "pandas", "pyarrow", "xarray", "h5netcdf", "pint",
+             "pydantic", "control", "dask", "distributed", "matplotlib", "rich", "typer",
+             "sympy", "mpmath")
+
+
+def test_import_hydrodrive_imports_nothing_heavy() -> None:
+    """``import hydrodrive`` (and the version, and the names listed) costs no dependency."""
+    assert fresh_modules("import hydrodrive as hd\nhd.__version__\ndir(hd)", ALL_HEAVY) == []
+
+
+def test_public_names_import_only_what_they_need() -> None:
+    """Presets and commands need numpy only; the simulator adds numba (which imports the
+    scipy package) and nothing of the file, table, plot or unit layers."""
+    assert fresh_modules("import hydrodrive as hd\nhd.presets.moog76_102()\nhd.commands.square"
+                         "(5.0, 1.0)\nhd.Drive", ALL_HEAVY) == ["numpy"]
+    loaded = fresh_modules("import hydrodrive as hd\nhd.simulate", ALL_HEAVY)
+    assert "numba" in loaded and set(loaded) <= {"numba", "numpy", "scipy"}
+
+
+def test_cli_defers_full_collections_while_a_command_runs(monkeypatch) -> None:
+    """main() runs a command with rarer full garbage collections (the start-up heap of
+    numba, pydantic and matplotlib lives as long as the process) and restores the
+    interpreter's thresholds afterwards."""
+    import hydrodrive.cli as cli_module
+
+    seen: list[tuple[int, int, int]] = []
+    monkeypatch.setattr(cli_module, "app", lambda **kw: seen.append(gc.get_threshold()))
+    before = gc.get_threshold()
+    cli_module.main(["--help"])
+    assert seen and seen[0][:2] == before[:2]
+    assert seen[0][2] == max(before[2], cli_module.GC_FULL_EVERY) > 10
+    assert gc.get_threshold() == before
 
 
 def test_help_imports_nothing_heavy() -> None:

@@ -7,6 +7,7 @@ Every sub-module imports only typer at module level and its heavy dependencies
 
 from __future__ import annotations
 
+import gc
 import sys
 from typing import Any
 
@@ -70,6 +71,11 @@ def _register() -> None:
 _register()
 
 
+#: generation-1 collections between two full collections while a command runs (Python's
+#: default is 10), see :func:`main`
+GC_FULL_EVERY = 100
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the console script: bad input -> message on stderr, exit code 2.
 
@@ -79,6 +85,13 @@ def main(argv: list[str] | None = None) -> None:
     """
     from hydrodrive.errors import ParameterError, SimulationError
 
+    thresholds = gc.get_threshold()
+    # A command imports numba, pydantic and matplotlib: some 200,000 container objects that
+    # live as long as the process. Python's default full (generation-2) collections of that
+    # heap free nothing and took 0.12-0.13 s of a `hydrodrive run` (3 of them; docs/
+    # benchmarks.md, "Start-up"). A full collection every 100 (not 10) generation-1 ones
+    # still runs every ~700,000 allocations in a long command. Restored on return.
+    gc.set_threshold(thresholds[0], thresholds[1], max(thresholds[2], GC_FULL_EVERY))
     try:
         app(args=argv, standalone_mode=True)
     except (ParameterError, SimulationError) as exc:
@@ -94,3 +107,5 @@ def main(argv: list[str] | None = None) -> None:
         if exc.code == 130:  # typer turns Ctrl-C inside a command into exit code 130
             typer.echo("interrupted (Ctrl-C)", err=True)
         raise
+    finally:
+        gc.set_threshold(*thresholds)

@@ -80,7 +80,14 @@ def bind(rhs):
     name = "".join(c if c.isalnum() or c == "_" else "_" for c in name)
     ns = {"RHS": rhs}
     flags = dict(cache=True, error_model="numpy")
-    ns["initial_step"] = njit(**flags)(_copy(control.initial_step, ns, name))
+    # Each compiled copy links the RHS in and numba optimises the whole linked module again
+    # (~1 s of LLVM per copy on a first run). The starting-step estimate runs once per
+    # segment: inlined into advance (numba IR), it is not a copy of its own; no effect on the
+    # step loop (docs/benchmarks.md, "Start-up"). The Rosenbrock step and the segment loop
+    # stay separate: inlining them too saved another ~1-2 s of a first run but made the
+    # integration ~1 % slower.
+    ns["initial_step"] = njit(**flags, inline="always")(
+        _copy(control.initial_step, ns, name))
     ns["rosenbrock_step"] = njit(**flags)(_copy(rosenbrock.step, ns, name))
     ns["_segment"] = njit(**flags)(_copy(loop._segment, ns, name))
     kern = njit(**flags)(_copy(loop.advance, ns, name))

@@ -231,3 +231,23 @@ def test_wide_tick_labels_get_room_left_of_the_panels() -> None:
     renderer = wide.canvas.get_renderer()
     assert all(t.get_window_extent(renderer).x0 >= 0 for t in wide.axes[0].get_yticklabels())
     assert wide.axes[0].yaxis.label.get_window_extent(renderer).x0 >= 0
+
+
+def test_bench_startup_cold_run_uses_an_empty_numba_cache(monkeypatch) -> None:
+    """The cold row times `run` with NUMBA_CACHE_DIR set to a new, empty folder (checked by
+    the timed command itself here, standing in for the 30-s run) and gives its CPU time."""
+    import hydrodrive.bench.startup as startup
+
+    probe = ("import os, sys; d = os.environ.get('NUMBA_CACHE_DIR', ''); "
+             "sys.exit(0 if d and os.path.isdir(d) and not os.listdir(d) else 3)")
+    cheap = {"help": [sys.executable, "-c", "pass"], "run": [sys.executable, "-c", probe]}
+    monkeypatch.setattr(startup, "commands", lambda out, scenario=None: cheap)
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    rows = startup.run(repeats=1, names=["help"], cold=True, baseline=SRC)
+    assert [r["name"] for r in rows] == ["help", "cold-run"]
+    cold = rows[-1]
+    assert cold["target_s"] == startup.COLD_TARGET == 30.0
+    assert cold["best_s"] > 0.0 and cold["cpu_s"] >= 0.0 and cold["baseline_cpu_s"] >= 0.0
+    assert cold["met"] == (cold["best_s"] <= 30.0)
+    assert "NUMBA_CACHE_DIR" not in os.environ
+    assert startup.run(repeats=1, names=["help"])[-1]["name"] == "help"  # no cold by default

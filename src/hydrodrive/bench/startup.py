@@ -8,17 +8,24 @@ count), the best of ``repeats`` wall times:
 * ``simulate`` — ``python -c "import hydrodrive as hd; hd.simulate(...)"``: the square
   example's drive and command (moog76-102, square 5 V at 1 Hz, 2 s, 0.5-ms output);
 * ``run`` — ``hydrodrive run examples/square.toml -o OUT --force`` (time series, PNG figure,
-  summary).
+  summary);
+* ``cold-run`` (only with ``cold=True``: it takes about half a minute) — the same ``run``
+  with an empty numba cache (``NUMBA_CACHE_DIR`` set to a new empty folder, so it compiles
+  every kernel the run needs, as the first run after installing does), timed once per tree;
+  its row also gives the process's CPU time (user + system), which the machine's load
+  changes less than the wall time.
 
 The commands are timed in turn, round after round (not all repeats of one, then the next),
 so that a change in the machine's load spreads over all of them. The first round warms the
 numba cache and the file-system cache and is not counted. Targets (docs/benchmarks.md,
-"Start-up"): help and check ≤ 0.5 s, simulate ≤ 1.2 s, run ≤ 1.5 s with a warm cache.
+"Start-up"): help and check ≤ 0.5 s, simulate ≤ 1.2 s, run ≤ 1.5 s with a warm cache,
+the first run ever ≤ 30 s.
 """
 
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,10 +33,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["TARGETS", "commands", "run"]
+__all__ = ["COLD_TARGET", "TARGETS", "commands", "run"]
 
 #: target wall time of each command [s]
 TARGETS = {"help": 0.5, "check": 0.5, "simulate": 1.2, "run": 1.5}
+#: target wall time of the first run, with an empty numba cache [s]
+COLD_TARGET = 30.0
 
 _SIMULATE = (
     "import hydrodrive as hd; "
@@ -54,8 +63,25 @@ def commands(out: Path, scenario: Path | None = None) -> dict[str, list[str]]:
     }
 
 
+def _children_cpu() -> float:
+    """CPU time [s] (user + system) of the finished child processes so far (0.0 where the
+    platform does not say)."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not on POSIX
+        return 0.0
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime
+
+
 def _time(cmd: list[str], env: dict[str, str]) -> float:
     """Wall time [s] of one subprocess; a failing command raises RuntimeError."""
+    return _time_cpu(cmd, env)[0]
+
+
+def _time_cpu(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """(wall, CPU) time [s] of one subprocess; a failing command raises RuntimeError."""
+    cpu0 = _children_cpu()
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                           text=True, check=False)
@@ -63,7 +89,17 @@ def _time(cmd: list[str], env: dict[str, str]) -> float:
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} exited with {proc.returncode}: "
                            f"{proc.stderr.strip()[-500:]}")
-    return wall
+    return wall, _children_cpu() - cpu0
+
+
+def _cold(cmd: list[str], env: dict[str, str], tmp: Path) -> tuple[float, float]:
+    """(wall, CPU) [s] of `cmd` with an empty numba cache (a new NUMBA_CACHE_DIR, removed
+    afterwards)."""
+    cache = Path(tempfile.mkdtemp(prefix="numba-cache-", dir=tmp))
+    try:
+        return _time_cpu(cmd, dict(env, NUMBA_CACHE_DIR=str(cache)))
+    finally:
+        shutil.rmtree(cache, ignore_errors=True)
 
 
 def _env(src: Path | None) -> dict[str, str]:
@@ -81,7 +117,8 @@ def _stats(ts: list[float]) -> tuple[float, float, float]:
 
 
 def run(repeats: int = 5, names: list[str] | None = None, src: Path | None = None,
-        progress: Any = None, baseline: Path | None = None) -> list[dict[str, Any]]:
+        progress: Any = None, baseline: Path | None = None,
+        cold: bool = False) -> list[dict[str, Any]]:
     """Time each command `repeats` times in fresh processes; one row per command.
 
     Parameters
@@ -98,6 +135,9 @@ def run(repeats: int = 5, names: list[str] | None = None, src: Path | None = Non
     baseline : path, optional
         A second source tree timed in the same rounds, each command right after the
         other tree's (before/after pairs, alternating, in one sitting).
+    cold : bool
+        Also time ``run`` once with an empty numba cache (the ``cold-run`` row, after the
+        warm rounds; with a `baseline`, the baseline's right after). Takes about 30 s a tree.
 
     Returns
     -------
@@ -105,7 +145,8 @@ def run(repeats: int = 5, names: list[str] | None = None, src: Path | None = Non
         ``name``, ``best_s``, ``median_s``, ``worst_s`` [s], ``repeats``, ``target_s`` [s],
         ``met`` (best ≤ target), ``load_average`` (the machine's 1-minute load at the end);
         with a `baseline`, also ``baseline_best_s``, ``baseline_median_s`` [s] and
-        ``speedup`` (baseline best / best).
+        ``speedup`` (baseline best / best). The ``cold-run`` row (one timing: best, median
+        and worst alike) also has ``cpu_s`` (and ``baseline_cpu_s``) [s], user + system.
     """
     trees = {"": _env(src)}
     if baseline is not None:
@@ -125,6 +166,12 @@ def run(repeats: int = 5, names: list[str] | None = None, src: Path | None = Non
                     wall = _time(cmds[name], env)
                     if k > 0:
                         times[tag + name].append(wall)
+        colds = {}
+        if cold:
+            if progress is not None:
+                progress("the first run, with an empty numba cache")
+            for tag, env in trees.items():
+                colds[tag] = _cold(cmds["run"], env, Path(tmp))
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     rows = []
     for name in chosen:
@@ -136,5 +183,15 @@ def run(repeats: int = 5, names: list[str] | None = None, src: Path | None = Non
             b_best, b_median, _ = _stats(times["baseline_" + name])
             row.update(baseline_best_s=b_best, baseline_median_s=b_median,
                        speedup=b_best / best)
+        rows.append(row)
+    if colds:
+        wall, cpu = colds[""]
+        row = {"name": "cold-run", "best_s": wall, "median_s": wall, "worst_s": wall,
+               "repeats": 1, "target_s": COLD_TARGET, "met": wall <= COLD_TARGET,
+               "load_average": load, "cpu_s": cpu}
+        if baseline is not None:
+            b_wall, b_cpu = colds["baseline_"]
+            row.update(baseline_best_s=b_wall, baseline_median_s=b_wall, speedup=b_wall / wall,
+                       baseline_cpu_s=b_cpu)
         rows.append(row)
     return rows

@@ -242,6 +242,8 @@ def startup(
         "same rounds, alternating with the timed one: before/after in one sitting.",
         show_default=False)] = None,
     fmt: str = typer.Option("table", "--format", help="table, csv or json."),
+    cold: bool = typer.Option(False, "--cold", help="Also time the first run ever: `run` "
+                              "with an empty numba cache, once (about 30 s a tree)."),
 ) -> None:
     """Start-up: --help, check, a fresh simulate() and run, each in a new process, best of N."""
     from hydrodrive.bench.startup import TARGETS, run
@@ -257,7 +259,7 @@ def startup(
     for option, tree in (("--src", src), ("--baseline", baseline)):
         if tree is not None and not (tree / "hydrodrive" / "__init__.py").is_file():
             raise ParameterError(option, str(tree), "must be a folder holding hydrodrive/")
-    rows = run(repeats=repeats, names=only or None, src=src, baseline=baseline,
+    rows = run(repeats=repeats, names=only or None, src=src, baseline=baseline, cold=cold,
                progress=lambda what: typer.echo(f"running: {what}", err=True))
     load = rows[0]["load_average"] if rows else None
     cols = [("name", "command", ""), ("best_s", "best s", ".3f"),
@@ -267,6 +269,8 @@ def startup(
         cols[4:4] = [("baseline_best_s", "baseline best s", ".3f"),
                      ("baseline_median_s", "baseline median s", ".3f"),
                      ("speedup", "× faster", ".2f")]
+    if cold:
+        cols.append(("cpu_s", "CPU s (cold run)", ".1f"))
     emit(rows, cols, fmt, f"hydrodrive bench startup (fresh processes, best of {repeats}; "
          f"1-min load average {load if load is None else format(load, '.2f')})")
 

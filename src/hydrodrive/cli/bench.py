@@ -271,6 +271,8 @@ def startup(
                      ("speedup", "× faster", ".2f")]
     if cold:
         cols.append(("cpu_s", "CPU s (cold run)", ".1f"))
+        if baseline is not None:
+            cols.append(("baseline_cpu_s", "baseline CPU s", ".1f"))
     emit(rows, cols, fmt, f"hydrodrive bench startup (fresh processes, best of {repeats}; "
          f"1-min load average {load if load is None else format(load, '.2f')})")
 

@@ -84,8 +84,8 @@ def bind(rhs):
     # (~1 s of LLVM per copy on a first run). The starting-step estimate runs once per
     # segment: inlined into advance (numba IR), it is not a copy of its own; no effect on the
     # step loop (docs/benchmarks.md, "Start-up"). The Rosenbrock step and the segment loop
-    # stay separate: inlining them too saved another ~1-2 s of a first run but made the
-    # integration ~1 % slower.
+    # stay separate: inlining them too saved another 1-4 s of a first run but made the
+    # integration 1-5 % slower.
     ns["initial_step"] = njit(**flags, inline="always")(
         _copy(control.initial_step, ns, name))
     ns["rosenbrock_step"] = njit(**flags)(_copy(rosenbrock.step, ns, name))

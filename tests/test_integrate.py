@@ -198,3 +198,21 @@ def test_hydrodrive_run_and_simulate_are_bit_identical(tmp_path):
     assert len(cli) == api.t.size
     for name in ("t", "x", "v", "p1", "p2", "ple", "xs"):
         assert np.array_equal(cli[name].to_numpy(), getattr(api, name)), name
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_rosenbrock_lu_solves_like_lapack(seed):
+    """The Rosenbrock step's own LU (partial pivoting) against numpy's LAPACK solve, on
+    matrices that need row interchanges (a tiny leading pivot)."""
+    from hydrodrive.integrate.rosenbrock import lu_factor, lu_solve
+
+    rng = np.random.default_rng(seed)
+    n = 7
+    a = rng.normal(size=(n, n))
+    a[0, 0] = 1e-12  # forces a pivot swap on the first column
+    b = rng.normal(size=n)
+    lu, piv, x = a.copy(), np.zeros(n, dtype=np.int64), b.copy()
+    lu_factor(lu, piv)
+    lu_solve(lu, piv, x)
+    np.testing.assert_allclose(x, np.linalg.solve(a, b), rtol=1e-10, atol=1e-12)
+    assert piv[0] != 0

@@ -97,7 +97,7 @@ def _store(ts, trefs, ys, k, t, tref, y):
 
 
 def _segment(args, y, f0, t_b, tref, grid, ts, trefs, ys, store_steps, method, stiff_h,
-             rtol, atol, wts, max_steps, t_pause, budget, st, cnt, rc, jac, eye):
+             rtol, atol, wts, max_steps, t_pause, budget, st, cnt, rc, jac, piv):
     """Steps inside one started segment until t_b [s], a pause, a full buffer or a failure;
     the loop state is in the records ``st`` and ``cnt`` (local copies while stepping, kept in
     registers); returns the status (DONE when the segment reached t_b)."""
@@ -166,8 +166,9 @@ def _segment(args, y, f0, t_b, tref, grid, ts, trefs, ys, store_steps, method, s
             n_rhs += 6
             order = dopri5.ORDER
         else:
+            # k4-k6 (DOPRI5's stages) serve as the Rosenbrock step's work vectors
             n_rhs += rosenbrock_step(args, t, tref, h, tn, y, f0, rtol, atol, wts, jac,
-                                     eye, yt, k2, k3, k7, fdt, y1, err)
+                                     piv, yt, k2, k3, k7, fdt, y1, err, k4, k5, k6)
             n_jac += 1
             order = rosenbrock.ORDER
         finite = True
@@ -278,7 +279,7 @@ def advance(args, y, f0, seg, grid, ts, trefs, ys, store_steps, method, stiff_h,
     n = y.shape[0]
     rc = np.empty((5, n))
     jac = np.zeros((n, n))
-    eye = np.eye(n)
+    piv = np.zeros(n, dtype=np.int64)
     while st.seg < seg.shape[0]:
         t_a = seg[st.seg, 0]
         t_b = seg[st.seg, 1]
@@ -303,7 +304,7 @@ def advance(args, y, f0, seg, grid, ts, trefs, ys, store_steps, method, stiff_h,
             st.started = 1
         status = _segment(args, y, f0, t_b, tref, grid, ts, trefs, ys, store_steps,
                           method, stiff_h, rtol, atol, wts, max_steps, t_pause, budget, st,
-                          cnt, rc, jac, eye)
+                          cnt, rc, jac, piv)
         if status != DONE:
             return status
         st.seg += 1

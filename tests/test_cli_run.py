@@ -226,12 +226,20 @@ def test_progress_bar_for_slow_runs(tmp_path: Path, capsys, monkeypatch) -> None
     assert len(calls) > 5 and calls[-1] == pytest.approx(0.2)
 
 
-def test_progress_while_writing_outputs(tmp_path: Path, capsys, monkeypatch) -> None:
-    """Writing the outputs and drawing the figure are shown as stages of a bar too."""
+@pytest.mark.parametrize("worker", [False, True])
+def test_progress_while_writing_outputs(tmp_path: Path, capsys, monkeypatch, worker) -> None:
+    """Writing the outputs and drawing the figure are shown as stages of a bar too (the
+    figures as one stage when a second process draws them, hydrodrive.cli._figure_worker)."""
+    from hydrodrive.cli import _figure_worker
     from hydrodrive.cli import run as run_module
 
     labels = []
     monkeypatch.setattr(run_module._Stages, "min_samples", 0)
+    if worker:
+        monkeypatch.setattr(_figure_worker.FigureWorker, "start",
+                            classmethod(lambda cls: cls()))
+    else:
+        monkeypatch.setattr(_figure_worker.FigureWorker, "start", classmethod(lambda cls: None))
     original = run_module._Stages.__call__
 
     def spy(self, label):
@@ -242,10 +250,13 @@ def test_progress_while_writing_outputs(tmp_path: Path, capsys, monkeypatch) -> 
     code, _, err = cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "p", *SHORT,
                         "--figure", "png,svg"], capsys)
     assert code == 0, err
+    figures = (["drawing figure.png, figure.svg"] if worker
+               else ["drawing figure.png", "writing figure.svg"])
     assert [lab for lab, _ in labels] == [
-        "writing timeseries.parquet", "drawing figure.png", "writing figure.svg",
-        "writing summary.json", "moving the files into place"]
+        "writing timeseries.parquet", *figures, "writing summary.json",
+        "moving the files into place"]
     assert all(shown for _, shown in labels)
+    assert b"<svg" in (tmp_path / "p" / "figure.svg").read_bytes()[:2000]
     labels.clear()
     assert cli(["run", EXAMPLES / "square.toml", "-o", tmp_path / "q", "-q", *SHORT],
                capsys)[0] == 0

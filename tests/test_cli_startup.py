@@ -113,11 +113,14 @@ def test_check_imports_nothing_heavy() -> None:
 
 def test_run_does_not_import_pandas_or_rich(tmp_path: Path) -> None:
     """The Parquet file is written without pandas (pa.array would import it, ~0.5 s); a
-    run this short shows no progress bar, so rich is not imported either."""
+    run this short shows no progress bar, so rich is not imported either; the PNG is drawn
+    by the forked figure process (hydrodrive.cli._figure_worker), so matplotlib is not
+    imported by the command's own process."""
     loaded = imported_by(["run", str(EXAMPLES / "square.toml"), "-o", str(tmp_path / "o"),
                           *SHORT])
     assert "pandas" not in loaded and "rich" not in loaded
-    assert "matplotlib" in loaded  # the PNG is drawn
+    assert "matplotlib" not in loaded
+    assert (tmp_path / "o" / "figure.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_help_lists_whole_first_sentences(capsys, monkeypatch) -> None:

@@ -95,24 +95,31 @@ def run(
         "--figure png,svg), or none.")] = "png",
 ) -> None:
     """Simulate a scenario; write the time series, figure.png and summary.json."""
+    from hydrodrive.cli._figure_worker import FigureWorker
     from hydrodrive.scenario import load_scenario
 
     formats = _figure_formats(figure)
-    sc = load_scenario(scenario, _overrides(sets, model, x_factor))
-    out = output if output is not None else Path("out") / scenario.stem
-    written: list[str] = []
-    with _claim(out, force) as claim:
-        try:
-            with _Progress(quiet) as progress, warnings.catch_warnings():
-                # shown once, below, as "warning: ..." lines; kept in summary.json
-                warnings.simplefilter("ignore", ModelValidityWarning)
-                result = sc.run(progress=progress)
-            with _Stages(quiet, len(result), len(formats)) as stage:
-                written = _write_all(claim.tmp, result, sc, fmt.value, out, stage, formats)
-                stage("moving the files into place")
-                claim.commit(written)
-        except OSError as exc:
-            raise _fs_error("output", out, exc) from None
+    worker = FigureWorker.start() if formats else None  # imports matplotlib meanwhile
+    try:
+        sc = load_scenario(scenario, _overrides(sets, model, x_factor))
+        out = output if output is not None else Path("out") / scenario.stem
+        written: list[str] = []
+        with _claim(out, force) as claim:
+            try:
+                with _Progress(quiet) as progress, warnings.catch_warnings():
+                    # shown once, below, as "warning: ..." lines; kept in summary.json
+                    warnings.simplefilter("ignore", ModelValidityWarning)
+                    result = sc.run(progress=progress)
+                with _Stages(quiet, len(result), len(formats)) as stage:
+                    written = _write_all(claim.tmp, result, sc, fmt.value, out, stage, formats,
+                                         worker)
+                    stage("moving the files into place")
+                    claim.commit(written)
+            except OSError as exc:
+                raise _fs_error("output", out, exc) from None
+    finally:
+        if worker is not None:
+            worker.close()
     if not quiet:
         _report(result, out, written)
     for note in result.meta.get("warnings", []):
@@ -148,30 +155,37 @@ def _figure_formats(text: str) -> tuple[str, ...]:
 
 
 def _write_all(tmp: Path, result: Any, sc: Any, fmt: str, out: Path,
-               stage: Any = None, figures: tuple[str, ...] = ("png",)) -> list[str]:
+               stage: Any = None, figures: tuple[str, ...] = ("png",),
+               worker: Any = None) -> list[str]:
     """Write every output file into `tmp` (each one atomically); return their names.
     ``stage(label)`` is called before each step (the CLI shows it). The figure is built
-    once and saved in each of `figures` (png, svg, pdf)."""
+    once and saved in each of `figures` (png, svg, pdf): by `worker` (a
+    :class:`~hydrodrive.cli._figure_worker.FigureWorker`) while the series is written, or
+    here when there is none or it fails."""
     from hydrodrive._io import atomic_write_text
 
     stage = stage or (lambda label: None)
     series = _FILES[fmt]
+    names = [f"figure.{ext}" for ext in figures]
+    handed = bool(names) and worker is not None and worker.submit(
+        result, [tmp / name for name in names])
     stage(f"writing {series}")
     result.save(tmp / series, format=fmt)
-    files = [series]
-    fig = None
-    for ext in figures:
-        name = f"figure.{ext}"
-        if fig is None:
-            stage(f"drawing {name}")
-            fig = result.plot(tmp / name)
-        else:
-            from hydrodrive.figure import save
+    if handed:
+        stage(f"drawing {', '.join(names)}")
+        handed = worker.wait() is None
+    if not handed:
+        fig = None
+        for name in names:
+            if fig is None:
+                stage(f"drawing {name}")
+                fig = result.plot(tmp / name)
+            else:
+                from hydrodrive.figure import save
 
-            stage(f"writing {name}")
-            save(fig, tmp / name)
-        files.append(name)
-    files.append("summary.json")
+                stage(f"writing {name}")
+                save(fig, tmp / name)
+    files = [series, *names, "summary.json"]
     stage("writing summary.json")
     atomic_write_text(tmp / "summary.json", _summary_json(result, sc, files, out))
     return files

@@ -20,7 +20,7 @@ from numba import njit
 
 from hydrodrive.bench.tableaus import ERR_DOP853, ERR_MAX2, Tableau
 from hydrodrive.integrate import control
-from hydrodrive.integrate.bind import _copy, _digest
+from hydrodrive.integrate.bind import _copy, copy_name
 from hydrodrive.integrate.control import (  # noqa: F401  (globals of the compiled copy)
     LOG_ERR_FLOOR,
     accepted_factor,
@@ -238,11 +238,7 @@ def bind_rk(rhs):
     kern = _BOUND.get(rhs)
     if kern is not None:
         return kern
-    py = getattr(rhs, "py_func", None)
-    if py is None:
-        raise TypeError(f"rhs must be a numba-jitted function, got {type(rhs).__name__}")
-    name = f"rk_{py.__module__}_{py.__qualname__}_{_digest(py)}".replace(".", "_")
-    name = "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in name)
+    name = copy_name(rhs, "rk_")
     ns = {"RHS": rhs}
     flags = dict(cache=True, error_model="numpy")
     ns["initial_step"] = njit(**flags)(_copy(control.initial_step, ns, name))

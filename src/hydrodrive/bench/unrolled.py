@@ -22,7 +22,7 @@ from numba import njit
 
 from hydrodrive.bench.tableaus import ERR_DOP853, ERR_MAX2, Tableau
 from hydrodrive.integrate import control
-from hydrodrive.integrate.bind import _copy, _digest
+from hydrodrive.integrate.bind import _copy, copy_name
 
 _BOUND: dict = {}
 
@@ -203,9 +203,7 @@ def bind_unrolled(rhs, tb: Tableau):
     kern = _BOUND.get(key)
     if kern is not None:
         return kern
-    py = rhs.py_func
-    name = f"u_{py.__module__}_{py.__qualname__}_{_digest(py)}".replace(".", "_")
-    name = "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in name)
+    name = copy_name(rhs, "u_")
     mod = _module(tb)
     ns = {"RHS": rhs}
     flags = dict(cache=True, error_model="numpy")

@@ -54,6 +54,17 @@ def _copy(func, namespace: dict, name: str):
     return f
 
 
+def copy_name(rhs, prefix: str = "") -> str:
+    """The cache name of a compiled copy for the jitted ``rhs``: ``prefix``, the RHS's module
+    and name and :func:`_digest` of its code, as an identifier; a TypeError for a plain
+    Python function. Also used by the benchmark loops that bind an RHS the same way."""
+    py = getattr(rhs, "py_func", None)
+    if py is None:
+        raise TypeError(f"rhs must be a numba-jitted function, got {type(rhs).__name__}")
+    name = f"{prefix}{py.__module__}_{py.__qualname__}_{_digest(py)}".replace(".", "_")
+    return "".join(c if c.isalnum() or c == "_" else "_" for c in name)
+
+
 def bind(rhs):
     """The compiled :func:`~hydrodrive.integrate.loop.advance` for ``rhs``.
 
@@ -73,11 +84,7 @@ def bind(rhs):
     kern = _BOUND.get(rhs)
     if kern is not None:
         return kern
-    py = getattr(rhs, "py_func", None)
-    if py is None:
-        raise TypeError(f"rhs must be a numba-jitted function, got {type(rhs).__name__}")
-    name = f"{py.__module__}_{py.__qualname__}_{_digest(py)}".replace(".", "_")
-    name = "".join(c if c.isalnum() or c == "_" else "_" for c in name)
+    name = copy_name(rhs)
     ns = {"RHS": rhs}
     flags = dict(cache=True, error_model="numpy")
     # Each compiled copy links the RHS in and numba optimises the whole linked module again

@@ -193,9 +193,7 @@ def simulate(
         n = int(math.floor(t_end / output_dt + 1e-9))
         extra = 1 if n == 0 or n * output_dt < t_end * (1 - 1e-12) else 0
         _check_output_size("output_dt", output_dt, n + 1 + extra, t_end)
-        t_grid = np.arange(1, n + 1) * output_dt
-        if t_grid.size == 0 or t_grid[-1] < t_end * (1 - 1e-12):
-            t_grid = np.append(t_grid, t_end)
+        t_grid = output_grid(t_end, output_dt)
     elif t_eval is not None:
         _check_output_size("t_eval", f"{t_eval.size} times", t_eval.size + 1, t_end)
         t_grid = t_eval[t_eval > 0.0]
@@ -210,26 +208,46 @@ def simulate(
     wall = time.perf_counter() - wall0
     if t_eval is not None and t_eval[0] > 0.0:
         ts, trefs, ys = ts[1:], trefs[1:], ys[1:]  # the initial state was not asked for
-    out = system.outputs_many(ts, trefs, ys)
     stats = SolverStats(
         solver=solver if solver != "scipy" else f"scipy-{scipy_method}",
         n_steps=int(counts[0]), n_rhs=int(counts[1]), n_rejected=int(counts[2]),
         n_jac=int(counts[3]), wall_time=wall, rtol=rtol, atol=atol_frac,
         n_restarts=int(counts[4]),
     )
+    control = command.mode if isinstance(command, commands.Controller) else "open loop"
+    return result_of(system, ts, trefs, ys, stats, {
+        "x_factor": x_factor, "x_rate": x_rate, "t_end": t_end,
+        "initial": {k: float(v) for k, v in (initial or {}).items()},
+        "output_dt": output_dt, "solver": solver, "control": control,
+        "stiff_switches": int(counts[5])})
+
+
+def output_grid(t_end: float, output_dt: float) -> np.ndarray:
+    """Output times in (0, t_end] [s] every ``output_dt`` [s], t_end included."""
+    n = int(math.floor(t_end / output_dt + 1e-9))
+    t_grid = np.arange(1, n + 1) * output_dt
+    if t_grid.size == 0 or t_grid[-1] < t_end * (1 - 1e-12):
+        t_grid = np.append(t_grid, t_end)
+    return t_grid
+
+
+def result_of(system: System, ts: np.ndarray, trefs: np.ndarray, ys: np.ndarray,
+              stats: SolverStats, meta: dict) -> Result:
+    """The :class:`Result` of states ``ys`` at times ``ts`` [s] (``trefs``: their segments'
+    t_ref [s]): the algebraic outputs, the validity checks (warned as
+    ``ModelValidityWarning`` to the caller of the caller, and in ``meta["warnings"]`` and
+    ``meta["contacts"]``), a closed loop's reference and error. ``meta`` is the run's own."""
+    model, drive, command = system.model, system.drive, system.command
+    out = system.outputs_many(ts, trefs, ys)
     cols = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(system.outputs)}
     if model == "fundamental":
         cols["X"] = np.full(ts.shape, np.nan)
     notes, contacts = validity.check(model, ts, cols, drive)
     for note in notes:
-        warnings.warn(note, ModelValidityWarning, stacklevel=2)
+        warnings.warn(note, ModelValidityWarning, stacklevel=3)
     ref, error = commands.tracking(command, ts, trefs, cols["x"], cols["v"])
-    control = command.mode if isinstance(command, commands.Controller) else "open loop"
     return Result(t=ts, **cols, stats=stats, model=model, drive=drive, ref=ref, error=error,
-                  meta={"x_factor": x_factor, "x_rate": x_rate, "t_end": t_end,
-                        "initial": {k: float(v) for k, v in (initial or {}).items()},
-                        "output_dt": output_dt, "solver": solver, "control": control,
-                        "stiff_switches": int(counts[5]), "warnings": notes,
+                  meta={**meta, "warnings": notes,
                         "contacts": [c.to_dict() for c in contacts[:validity.MAX_CONTACTS]],
                         "n_contacts": len(contacts)})
 

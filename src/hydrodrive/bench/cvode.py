@@ -19,13 +19,11 @@ says whether it is installed.
 
 from __future__ import annotations
 
-import math
 import time
-import warnings
 
 import numpy as np
 
-from hydrodrive.errors import ModelValidityWarning, ParameterError, SimulationError
+from hydrodrive.errors import ParameterError, SimulationError
 
 METHODS = ("BDF", "Adams")
 """CVODE's linear multistep methods (scikit-sundae's ``method`` option)."""
@@ -40,17 +38,6 @@ def available() -> bool:
     except ImportError:
         return False
     return True
-
-
-def _grid(t_end: float, output_dt: float | None) -> np.ndarray | None:
-    """Output times in (0, t_end] [s], built as ``simulate`` builds them."""
-    if output_dt is None:
-        return None
-    n = int(math.floor(t_end / output_dt + 1e-9))
-    grid = np.arange(1, n + 1) * output_dt
-    if grid.size == 0 or grid[-1] < t_end * (1 - 1e-12):
-        grid = np.append(grid, t_end)
-    return grid
 
 
 def simulate_cvode(drive, command, t_end: float, *, model: str = "generalised",
@@ -91,11 +78,10 @@ def simulate_cvode(drive, command, t_end: float, *, model: str = "generalised",
         ``stats.n_steps`` the internal steps when ``output_dt`` is None (else 0: CVODE
         reports only its output times), ``stats.wall_time`` the integration only [s].
     """
-    from hydrodrive import commands, validity
     from hydrodrive.limits import ATOL_MAX, ATOL_MIN, RTOL_MAX, RTOL_MIN
     from hydrodrive.models.system import build
-    from hydrodrive.result import Result, SolverStats
-    from hydrodrive.simulation import _bounded, _positive, _segments
+    from hydrodrive.result import SolverStats
+    from hydrodrive.simulation import _bounded, _positive, _segments, output_grid, result_of
 
     if method not in METHODS:
         raise ParameterError("method", method, "must be one of " + ", ".join(METHODS))
@@ -108,7 +94,7 @@ def simulate_cvode(drive, command, t_end: float, *, model: str = "generalised",
     system = build(drive, command, model=model, x_factor=x_factor)
     y0 = system.initial_state()
     atol_s = np.where(system.weights > 0, atol_frac * system.scales, 1.0)
-    grid = _grid(t_end, output_dt)
+    grid = None if output_dt is None else output_grid(t_end, output_dt)
     segments = _segments(system, t_end)
     rhs, args = system.rhs, system.args
     tref = [0.0]
@@ -159,19 +145,10 @@ def simulate_cvode(drive, command, t_end: float, *, model: str = "generalised",
         y = sol.y[-1].copy()
     wall = time.perf_counter() - wall0
     ts, trefs, ys = np.concatenate(ts_l), np.concatenate(tr_l), np.concatenate(ys_l)
-    # the rest mirrors simulate()'s tail, so that the whole call does the same work
-    out = system.outputs_many(ts, trefs, ys)
+    # the rest is simulate()'s own tail, so that the whole call does the same work
     stats = SolverStats(solver=f"cvode-{method}", n_steps=nsteps, n_rhs=nfev, n_rejected=0,
                         n_jac=njev, wall_time=wall, rtol=rtol, atol=atol_frac,
                         n_restarts=segments.shape[0] - 1)
-    cols = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(system.outputs)}
-    if model == "fundamental":
-        cols["X"] = np.full(ts.shape, np.nan)
-    notes, contacts = validity.check(model, ts, cols, drive)
-    for note in notes:
-        warnings.warn(note, ModelValidityWarning, stacklevel=2)
-    ref, error = commands.tracking(command, ts, trefs, cols["x"], cols["v"])
-    return Result(t=ts, **cols, stats=stats, model=model, drive=drive, ref=ref, error=error,
-                  meta={"x_factor": x_factor, "t_end": t_end, "output_dt": output_dt,
-                        "solver": f"cvode-{method}", "warnings": notes,
-                        "n_contacts": len(contacts)})
+    return result_of(system, ts, trefs, ys, stats, {
+        "x_factor": x_factor, "t_end": t_end, "output_dt": output_dt,
+        "solver": f"cvode-{method}"})

@@ -14,8 +14,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from _cli import cli
 from hydrodrive import commands, presets
-from hydrodrive.cli import main
 from hydrodrive.params import UNITS
 from hydrodrive.scenario import load_scenario
 from hydrodrive.simulation import simulate
@@ -36,13 +36,6 @@ def _earlier_output(out: Path) -> Path:
     (out / MARKER).write_text('{"written_by": "hydrodrive", "files": ["keep.txt"]}')
     return out
 
-
-def cli(args: list[str], capsys) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as info:
-        main([str(a) for a in args])
-    out = capsys.readouterr()
-    code = info.value.code
-    return (0 if code is None else int(code)), out.out, out.err
 
 
 def test_every_example_is_here() -> None:

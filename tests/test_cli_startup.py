@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from _cli import cli
 from hydrodrive import presets
-from hydrodrive.cli import main
 from hydrodrive.result import VARIABLES, Result, SolverStats
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -26,13 +26,6 @@ SRC = Path(__file__).resolve().parent.parent / "src"
 SHORT = ["--set", "simulation.t_end=0.2s"]
 HEAVY = ("rich", "numba", "matplotlib", "pandas", "scipy")
 
-
-def cli(args: list[object], capsys) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as info:
-        main([str(a) for a in args])
-    out = capsys.readouterr()
-    code = info.value.code
-    return (0 if code is None else int(code)), out.out, out.err
 
 
 def imported_by(args: list[str]) -> list[str]:

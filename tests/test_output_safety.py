@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from _cli import cli
 from hydrodrive import _io
-from hydrodrive.cli import main
 
 SCENARIO = """\
 [command]
@@ -30,13 +30,6 @@ output_dt = "1 ms"
 """
 OWN = [".hydrodrive-output", "figure.png", "summary.json", "timeseries.parquet"]  # PNG only
 
-
-def cli(args: list[object], capsys) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as info:
-        main([str(a) for a in args])
-    out = capsys.readouterr()
-    code = info.value.code
-    return (0 if code is None else int(code)), out.out, out.err
 
 
 def snapshot(folder: Path) -> dict[str, bytes | None]:

@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from _cli import cli
 from hydrodrive import paper as cases
 from hydrodrive import xfactor
-from hydrodrive.cli import main
 from hydrodrive.reproduce import compute as C
 from hydrodrive.reproduce.report import FIGURES, REPORT_ID, build_report
 from hydrodrive.simulation import simulate
@@ -40,13 +40,6 @@ def run_cli(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "hydrodrive", "reproduce", *args],
                           capture_output=True, text=True, timeout=600)
 
-
-def cli(args: list, capsys) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as info:
-        main([str(a) for a in args])
-    out = capsys.readouterr()
-    code = info.value.code
-    return (0 if code is None else int(code)), out.out, out.err
 
 
 @pytest.fixture(scope="module")

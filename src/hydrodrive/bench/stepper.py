@@ -34,6 +34,7 @@ from hydrodrive.integrate.loop import (
     MAX_STEPS,
     NOT_FINITE,
     STEP_TOO_SMALL,
+    _store,
 )
 
 #: the RHS (placeholder; set per compiled copy by bind_rk)
@@ -215,10 +216,7 @@ def rk_advance(args, y, seg, A, b, c, e, e2, err_mode, fsal, order, rtol, atol, 
                 for i in range(n):
                     y[i] = y1[i]
                 t = tn
-                ts[nstore] = t
-                trefs[nstore] = tref
-                for i in range(n):
-                    ys[nstore, i] = y[i]
+                _store(ts, trefs, ys, nstore, t, tref, y)
                 nstore += 1
                 fac, log_errold = accepted_factor(en, log_errold, order, rejected_last)
                 h = hprop if last else h * fac

@@ -35,7 +35,7 @@ from hydrodrive.bench.stepper import _dop853_norm
 from hydrodrive.integrate.control import (LOG_ERR_FLOOR, accepted_factor, err_norm,
                                           rejected_factor)
 from hydrodrive.integrate.loop import (DONE, FULL, H_MIN_REL, MAX_STEPS, NOT_FINITE,
-                                       STEP_TOO_SMALL)
+                                       STEP_TOO_SMALL, _store)
 
 RHS = None
 initial_step = None
@@ -95,10 +95,7 @@ def advance(args, y, seg, rtol, atol, wts, max_steps, ts, trefs, ys, cnt):
                 for i in range(n):
                     y[i] = y1[i]
                 t = tn
-                ts[nstore] = t
-                trefs[nstore] = tref
-                for i in range(n):
-                    ys[nstore, i] = y[i]
+                _store(ts, trefs, ys, nstore, t, tref, y)
                 nstore += 1
                 fac, log_errold = accepted_factor(en, log_errold, {order!r}, rejected_last)
                 h = hprop if last else h * fac

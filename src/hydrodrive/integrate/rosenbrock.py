@@ -6,9 +6,10 @@ Output between steps of this pair is cubic Hermite (:func:`hermite`, third order
 
 The three linear systems of a step share W = I − h·d·J: it is factored once per step
 (:func:`lu_factor`, Gaussian elimination with partial pivoting) and each system is two
-triangular solves (:func:`lu_solve`), in plain loops — the drive has at most 8 states, and
-LAPACK through ``np.linalg.solve`` would refactor W three times and make every process that
-loads the compiled loop import ``scipy.linalg`` (about 0.1 s of each CLI start).
+triangular solves (:func:`lu_solve`), in plain loops — the drive has at most 8 states.
+LAPACK through ``np.linalg.solve`` refactored W three times a step (the pair was 2.2-2.4×
+slower) and its numba bindings added ~4 s to the first compile (docs/benchmarks.md,
+"Start-up").
 """
 
 from __future__ import annotations

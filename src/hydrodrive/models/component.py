@@ -35,13 +35,6 @@ import numpy as np
 _WIDTH = {"ports.edge_laps": 4}
 
 
-def _resolve(drive: Any, path: str) -> Any:
-    comp, _, name = path.partition(".")
-    if comp == "drive":  # a quantity of the whole drive (a property of Drive)
-        return getattr(drive, name)
-    return getattr(getattr(drive, comp), name)
-
-
 @dataclass(frozen=True)
 class Component:
     """What one component contributes to an assembled model.
@@ -97,17 +90,6 @@ class Component:
         """Number of slots of this component in ``P``."""
         return sum(_WIDTH.get(p, 1) for p in self.params)
 
-    def pack(self, drive: Any) -> list[float]:
-        """This component's parameter values [SI] from ``drive``, in local-index order."""
-        out: list[float] = []
-        for p in self.params:
-            v = _resolve(drive, p)
-            if p in _WIDTH:
-                out.extend(float(x) for x in v)
-            else:
-                out.append(float(v))
-        return out
-
 
 @dataclass(frozen=True)
 class Layout:
@@ -150,13 +132,14 @@ class Layout:
     @functools.cached_property
     def _getters(self) -> tuple[tuple[Callable[[Any], Any], bool], ...]:
         # (getter, is a tuple) per declared parameter, in P order: packing is on every
-        # simulate() call, so the dotted paths are resolved once per layout
+        # simulate() call, so the dotted paths are resolved once per layout ("drive.name": a
+        # quantity of the whole drive, a property of Drive)
         return tuple((operator.attrgetter(p.removeprefix("drive.")), p in _WIDTH)
                      for c in self.components for p in c.params)
 
     def pack(self, drive: Any) -> np.ndarray:
-        """The parameter vector ``P`` [SI] of ``drive`` for this layout (the components'
-        :meth:`Component.pack` in order)."""
+        """The parameter vector ``P`` [SI] of ``drive`` for this layout: every component's
+        declared ``params`` in order, a tuple-valued one element by element."""
         vals: list[float] = []
         for get, wide in self._getters:
             v = get(drive)

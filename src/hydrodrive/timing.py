@@ -7,6 +7,7 @@ was (the spread of the repeats) beside its best value.
 from __future__ import annotations
 
 import gc
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -26,6 +27,21 @@ def cpu_model() -> str | None:
     return platform.processor() or None
 
 
+def load_average() -> list[float] | None:
+    """The 1-, 5- and 15-minute load averages (rounded to 0.01), None where the system has
+    none (Windows)."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
+def load1() -> float | None:
+    """The 1-minute load average, None where the system has none."""
+    load = load_average()
+    return None if load is None else load[0]
+
+
 def machine() -> dict:
     """The machine and versions a measurement ran on (platform, CPU model and count, Python,
     hydrodrive, numba, numpy, scipy) and the load average when it was taken."""
@@ -42,10 +58,7 @@ def machine() -> dict:
         affinity = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
         affinity = None
-    try:
-        load = [round(x, 2) for x in os.getloadavg()]
-    except (AttributeError, OSError):
-        load = None
+    load = load_average()
     return {
         "platform": platform.platform(),
         "machine": platform.machine(),

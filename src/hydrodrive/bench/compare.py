@@ -55,7 +55,6 @@ from __future__ import annotations
 
 import gc
 import math
-import os
 import statistics
 import time
 import warnings
@@ -63,6 +62,7 @@ from collections.abc import Callable, Iterable
 
 from hydrodrive.bench import cvode
 from hydrodrive.errors import ModelValidityWarning, ParameterError, SimulationError
+from hydrodrive.timing import load_average
 
 RTOL = 1e-6
 """Relative tolerance of the common setting [-] (hydrodrive's default)."""
@@ -396,7 +396,7 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
     run, notes = contenders(names)
     case_objs = _case_list(cases)
     say = progress or (lambda _label: None)
-    load_before = _load()
+    load_before = load_average()
     entries: list[dict] = []
     refs = []
     for case in case_objs:
@@ -437,15 +437,8 @@ def measure(*, cases=None, models: Iterable[str] = MODELS, names: Iterable[str] 
                 grid_dt=grid_dt if o == "grid" else None)[0], repeats)
             entries.extend(group)
     return {"entries": entries, "references": refs, "notes": notes,
-            "load_before": load_before, "load_after": _load(), "contenders": run,
+            "load_before": load_before, "load_after": load_average(), "contenders": run,
             "repeats": repeats, "rtol": RTOL, "grid_dt": grid_dt}
-
-
-def _load() -> list[float] | None:
-    try:
-        return [round(x, 2) for x in os.getloadavg()]
-    except (AttributeError, OSError):
-        return None
 
 
 def _ratios(e: dict, b: dict, sfx: str) -> dict:

@@ -35,13 +35,13 @@ from __future__ import annotations
 
 import gc
 import math
-import os
 import time
 from collections.abc import Callable, Iterable
 
 import numpy as np
 
 from hydrodrive.errors import ParameterError
+from hydrodrive.timing import load1
 
 #: rtol of the reference [-]
 REF_RTOL = 1e-12
@@ -345,7 +345,7 @@ def run(cases: Iterable[str] | None = None, methods: Iterable[str] | None = None
     cases = list(cases or CASES)
     methods = list(methods or METHODS)
     _check(cases, methods, repeats)
-    load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
+    load0 = load1()
     rows, checks, sweeps = [], [], {}
     for c in cases:
         sw = sweep(c, methods, repeats, rtols, rtols_rosenbrock, progress)
@@ -357,6 +357,6 @@ def run(cases: Iterable[str] | None = None, methods: Iterable[str] | None = None
                        "target_error": rows[-1]["target_error"]})
         sweeps[c] = [{"method": m, **{k: v for k, v in p.items()}}
                      for (m, _), p in sw["points"].items()]
-    load1 = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
-    return {"rows": rows, "reference_check": checks, "load_average": (load0, load1),
+    load_end = load1()
+    return {"rows": rows, "reference_check": checks, "load_average": (load0, load_end),
             "sweeps": sweeps}

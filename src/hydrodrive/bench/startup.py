@@ -33,6 +33,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from hydrodrive.timing import load1
+
 __all__ = ["COLD_TARGET", "TARGETS", "commands", "run"]
 
 #: target wall time of each command [s]
@@ -172,7 +174,7 @@ def run(repeats: int = 5, names: list[str] | None = None, src: Path | None = Non
                 progress("the first run, with an empty numba cache")
             for tag, env in trees.items():
                 colds[tag] = _cold(cmds["run"], env, Path(tmp))
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    load = load1()
     rows = []
     for name in chosen:
         best, median, worst = _stats(times[name])

@@ -25,9 +25,10 @@ the cases/s of 1; overhead above simulate() ≤ 20 %.
 
 from __future__ import annotations
 
-import os
 import time
 from typing import Any
+
+from hydrodrive.timing import load1
 
 SCENARIO = """
 [drive]
@@ -140,7 +141,7 @@ def run(n: int = 10_000, workers: tuple[int, ...] = (1, 2), sample: int = 200,
         r = on_cluster(p, w)
         r["overhead_sweep"] = (r["run_s"] * w / r["cases"]) / (base["sim_ms"] * 1e-3) - 1.0
         r["engine_share"] = 1.0 - r["compute_s"] / (r["run_s"] * w)
-        r["load_average"] = os.getloadavg()[0]
+        r["load_average"] = load1()
         rows.append(r)
     by = {r["workers"]: r for r in rows}
     out: dict[str, Any] = {"machine": machine(), "cases": len(p.space), **base, "runs": rows}

@@ -45,7 +45,6 @@ def load1() -> float | None:
 def machine() -> dict:
     """The machine and versions a measurement ran on (platform, CPU model and count, Python,
     hydrodrive, numba, numpy, scipy) and the load average when it was taken."""
-    import os
     import platform
 
     import numba
